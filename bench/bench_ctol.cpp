@@ -4,6 +4,7 @@
 
 #include "ctol/collocation_inversion.hpp"
 #include "ctol/simulation.hpp"
+#include "ctol/tracking_controller.hpp"
 #include "ctol/stable_inversion.hpp"
 
 namespace {
@@ -62,7 +63,7 @@ void BM_NominalSystem(benchmark::State& state) {
 BENCHMARK(BM_NominalSystem);
 
 void BM_PicardOneIteration(benchmark::State& state) {
-  const NoeManeuver command;
+  const auto command = std::make_shared<const NoeManeuver>();
   const InternalDynamics dynamics(model(), command, 130.0);
   InversionOptions options;
   options.tolerance_rad = 1.0;  // the first update (0.05 rad) is below it: one iteration
@@ -75,7 +76,7 @@ void BM_PicardOneIteration(benchmark::State& state) {
 BENCHMARK(BM_PicardOneIteration)->Unit(benchmark::kMillisecond);
 
 void BM_StableInversionNoe(benchmark::State& state) {
-  const NoeManeuver command;
+  const auto command = std::make_shared<const NoeManeuver>();
   const InternalDynamics dynamics(model(), command, 130.0);
   InversionOptions options;  // 1e-10 rad, step 0.01 s
   options.compute_residual = false;
@@ -91,7 +92,7 @@ void BM_StableInversionNoe(benchmark::State& state) {
 BENCHMARK(BM_StableInversionNoe)->Unit(benchmark::kMillisecond);
 
 void BM_CollocationInversionNoe(benchmark::State& state) {
-  const NoeManeuver command;
+  const auto command = std::make_shared<const NoeManeuver>();
   const InternalDynamics dynamics(model(), command, 130.0);
   BoundedSolution last;
   for (auto _ : state) {
@@ -112,17 +113,19 @@ void report(benchmark::State& state, const SimulationResult& r) {
 // Fig 2: speed step 100 -> 130 m/s, NOE, printed gains, horizon state.range(0) s.
 void run_feedback_only(benchmark::State& state, double duration, double output_step,
                        OdeNonlinearSolver solver = OdeNonlinearSolver::newton) {
-  const NoeManeuver command({.speed_mps = 130.0, .speed_before_mps = 100.0});
+  const auto command = std::make_shared<const NoeManeuver>(NoeParameters{.speed_mps = 130.0, .speed_before_mps = 100.0});
   const TrimPoint start = trim_level_flight(model(), 100.0);
-  const ConstantPitchReference reference(trim_level_flight(model(), 130.0).theta);
+  const auto reference =
+      std::make_shared<const ConstantPitchReference>(trim_level_flight(model(), 130.0).theta);
   const TrackingController controller(model(), command, printed_gains_feedback_only(), reference);
+  const Plant plant(dc8_default());
   SimulationOptions options;
   options.duration_s = duration;
   options.output_step_s = output_step;
   options.ode.nonlinear_solver = solver;
   SimulationResult last;
   for (auto _ : state) {
-    last = simulate_closed_loop(controller, start.state, options);
+    last = simulate_closed_loop(plant, controller, start.state, options);
     benchmark::DoNotOptimize(last.samples.data());
   }
   report(state, last);
@@ -139,16 +142,17 @@ void BM_FeedbackOnlyRun120sFixedPoint(benchmark::State& state) {
 BENCHMARK(BM_FeedbackOnlyRun120sFixedPoint)->Unit(benchmark::kMillisecond);
 
 void BM_FeedforwardRun120s(benchmark::State& state) {
-  const NoeManeuver command;
+  const auto command = std::make_shared<const NoeManeuver>();
   const InternalDynamics dynamics(model(), command, 130.0);
-  const BoundedPitchReference feedforward(invert_picard(dynamics));
+  const auto feedforward = std::make_shared<const BoundedPitchReference>(invert_picard(dynamics));
   const TrackingController controller(model(), command, printed_gains_with_feedforward(),
                                       feedforward);
+  const Plant plant(dc8_default());
   State start;
   start << 0.0, 130.0 / model().g, 0.0, 0.0, 0.0227, 0.0;
   SimulationResult last;
   for (auto _ : state) {
-    last = simulate_closed_loop(controller, start);
+    last = simulate_closed_loop(plant, controller, start);
     benchmark::DoNotOptimize(last.samples.data());
   }
   report(state, last);

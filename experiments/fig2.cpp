@@ -6,6 +6,7 @@
 #include "ctol/normal_form.hpp"
 #include "ctol/results_io.hpp"
 #include "ctol/simulation.hpp"
+#include "ctol/tracking_controller.hpp"
 #include "experiment_common.hpp"
 
 int main(int argc, char** argv) {
@@ -29,8 +30,11 @@ int main(int argc, char** argv) {
     const double speed_before = 100.0, speed = 130.0;
     const NominalSystem nominal = nominal_system(model, speed);
     const TrimPoint start = trim_level_flight(model, speed_before);
-    const NoeManeuver command({.speed_mps = speed, .speed_before_mps = speed_before});
-    const ConstantPitchReference reference(nominal.trim.theta);  // theta* of eq (26)
+    const auto command = std::make_shared<const NoeManeuver>(
+        NoeParameters{.speed_mps = speed, .speed_before_mps = speed_before});
+    // theta* of eq (26)
+    const auto reference = std::make_shared<const ConstantPitchReference>(nominal.trim.theta);
+    const Plant plant(aircraft);  // the design model itself, ideal actuators: the paper's case
 
     SimulationOptions simulation;
     simulation.ode.relative_tolerance = rtol;
@@ -43,7 +47,7 @@ int main(int argc, char** argv) {
 
     auto run = [&](const FeedbackGains& gains) {
       const TrackingController controller(model, command, gains, reference);
-      return simulate_closed_loop(controller, start.state, simulation);
+      return simulate_closed_loop(plant, controller, start.state, simulation);
     };
     const bool primary_is_lqr = gains_choice == "lqr";
     const SimulationResult primary = run(primary_is_lqr ? lqr : printed);
@@ -66,7 +70,7 @@ int main(int argc, char** argv) {
     document["gains_source"] = gains_choice;
     const State initial_si = state_to_si(start.state, model.g);
     document["initial_state_SI"] = std::vector<double>(initial_si.data(), initial_si.data() + 6);
-    document["command"] = command.describe();
+    document["command"] = command->describe();
     document["nominal"] = to_json(nominal);
     document["duration_s"] = simulation.duration_s;
     document["ode"] = {{"relative_tolerance", rtol}, {"statistics", to_json(primary.statistics)}};

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   return experiments::run_experiment(argc, argv, app, [&] {
     const ScaledModel model = scale(experiments::load_aircraft(options));
     noe.speed_before_mps = noe.speed_mps;
-    const NoeManeuver command(noe);
+    const auto command = std::make_shared<const NoeManeuver>(noe);
     const InternalDynamics dynamics(model, command, noe.speed_mps);
     const BoundedSolution solution = invert_picard(dynamics, inversion);
     const double residual = inversion_residual(dynamics, solution);
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
                     "ux_star", "zc_m", "zc_ddot_mps2"});
     const std::size_t stride = options.smoke ? 50 : 1;
     for (std::size_t i = 0; i < t.size(); i += stride) {
-      const CommandPoint c = command.at(t[i]);
+      const CommandPoint c = command->at(t[i]);
       const Controls u =
           exact_tracking_controls(model, c, solution.theta[i], solution.theta_dot[i]);
       table.add_row({t[i], solution.theta[i], solution.theta_dot[i], solution.theta_ddot_right[i],
@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
     const PitchReferencePoint at_zero = reference.at(0.0);
     nlohmann::json document;
     document["model"] = to_json(model);
-    document["command"] = command.describe();
+    document["command"] = command->describe();
     document["theta_star_0_rad"] = at_zero.theta;
     document["theta_star_dot_0_radps"] = at_zero.theta_dot;
     document["trim_theta_rad"] = solution.trim_theta;

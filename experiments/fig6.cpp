@@ -8,6 +8,7 @@
 #include "ctol/errors.hpp"
 #include "ctol/results_io.hpp"
 #include "ctol/simulation.hpp"
+#include "ctol/tracking_controller.hpp"
 #include "ctol/stable_inversion.hpp"
 #include "experiment_common.hpp"
 
@@ -27,15 +28,18 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"printed", "lqr"}))
       ->capture_default_str();
   return experiments::run_experiment(argc, argv, app, [&] {
-    const ScaledModel model = scale(experiments::load_aircraft(options));
-    const NoeManeuver command(noe);
+    const AircraftData aircraft = experiments::load_aircraft(options);
+    const ScaledModel model = scale(aircraft);
+    const Plant plant(aircraft);  // the design model itself, ideal actuators: the paper's case
+    const auto command = std::make_shared<const NoeManeuver>(noe);
     const NominalSystem nominal = nominal_system(model, noe.speed_mps);
     FeedbackGains gains = printed_gains_with_feedforward();
     if (gains_choice == "lqr") gains.k = lqr_k(nominal);
 
     const InternalDynamics dynamics(model, command, noe.speed_mps);
-    const BoundedPitchReference feedforward(invert_picard(dynamics));
-    const ConstantPitchReference trim_reference(nominal.trim.theta);
+    const auto feedforward =
+        std::make_shared<const BoundedPitchReference>(invert_picard(dynamics));
+    const auto trim_reference = std::make_shared<const ConstantPitchReference>(nominal.trim.theta);
 
     SimulationOptions simulation;
     simulation.ode.relative_tolerance = rtol;
@@ -45,32 +49,32 @@ int main(int argc, char** argv) {
     State paper_start;
     paper_start << 0.0, noe.speed_mps / g, 0.0, 0.0, 0.0227, 0.0;
     State exact_start = paper_start;
-    const PitchReferencePoint eta_s0 = feedforward.at(0.0);
+    const PitchReferencePoint eta_s0 = feedforward->at(0.0);
     exact_start[state_index::theta] = eta_s0.theta;
     exact_start[state_index::theta_dot] = eta_s0.theta_dot;
 
     struct Case {
       const char* name;
       State start;
-      const PitchReference* reference;
+      std::shared_ptr<const PitchReference> reference;
     };
-    const Case cases[] = {{"paper_initial_state", paper_start, &feedforward},
-                          {"exact_initial_state", exact_start, &feedforward},
-                          {"feedback_only_same_gains", paper_start, &trim_reference}};
+    const Case cases[] = {{"paper_initial_state", paper_start, feedforward},
+                          {"exact_initial_state", exact_start, feedforward},
+                          {"feedback_only_same_gains", paper_start, trim_reference}};
     nlohmann::json document;
     document["model"] = to_json(model);
     document["gains"] = to_json(gains);
     document["gains_source"] = gains_choice;
-    document["command"] = command.describe();
+    document["command"] = command->describe();
     document["eta_s0"] = {eta_s0.theta, eta_s0.theta_dot};
     document["duration_s"] = simulation.duration_s;
     document["ode_relative_tolerance"] = rtol;
     std::vector<std::pair<std::string, CsvTable>> tables;
     for (const Case& c : cases) {
-      const TrackingController controller(model, command, gains, *c.reference);
+      const TrackingController controller(model, command, gains, c.reference);
       nlohmann::json entry;
       try {
-        const SimulationResult result = simulate_closed_loop(controller, c.start, simulation);
+        const SimulationResult result = simulate_closed_loop(plant, controller, c.start, simulation);
         entry = to_json(tracking_metrics(result));
         entry["ode_statistics"] = to_json(result.statistics);
         tables.emplace_back(c.name, trajectory_table(result));

@@ -99,7 +99,7 @@ Errors errors_against(const BoundedSolution& s, ExactFn exact, const ctol::Saddl
 
 // The paper's manoeuvre (250 m in 120 s at 130 m/s), built once for the tests below.
 const ctol::InternalDynamics& noe_dynamics() {
-  static const ctol::NoeManeuver command{};
+  static const auto command = std::make_shared<const ctol::NoeManeuver>();
   static const ctol::InternalDynamics dynamics(ctol::scale(ctol::dc8_default()), command, 130.0);
   return dynamics;
 }
@@ -210,7 +210,7 @@ TEST_CASE("collocation: too aggressive a manoeuvre ends in InversionError", "[co
     ctol::NoeParameters parameters;
     parameters.height_m = 20000.0;
     parameters.duration_s = 30.0;
-    const ctol::NoeManeuver command(parameters);
+    const auto command = std::make_shared<const ctol::NoeManeuver>(parameters);
     const ctol::InternalDynamics dyn(model, command, 130.0);
     CHECK_THROWS_AS(ctol::invert_collocation(dyn), ctol::InversionError);
   }
@@ -218,7 +218,7 @@ TEST_CASE("collocation: too aggressive a manoeuvre ends in InversionError", "[co
     ctol::NoeParameters parameters;
     parameters.height_m = 5000.0;
     parameters.duration_s = 30.0;
-    const ctol::NoeManeuver command(parameters);
+    const auto command = std::make_shared<const ctol::NoeManeuver>(parameters);
     const ctol::InternalDynamics dyn(model, command, 130.0);
     CHECK_THROWS_AS(ctol::invert_collocation(dyn), ctol::InversionError);
     CHECK_THROWS_WITH(ctol::invert_collocation(dyn),

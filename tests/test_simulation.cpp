@@ -1,103 +1,223 @@
-// Closed loops of the tracking controller, simulated with CVODE.
+// Closed loops of a plant under a controller, simulated with CVODE.
 #include <cmath>
+#include <type_traits>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "ctol/errors.hpp"
 #include "ctol/simulation.hpp"
 #include "ctol/stable_inversion.hpp"
+#include "ctol/tracking_controller.hpp"
 
 using namespace ctol;
 using Catch::Matchers::Contains;
 
+namespace {
+
+std::shared_ptr<const PitchReference> constant_pitch(double theta) {
+  return std::make_shared<const ConstantPitchReference>(theta);
+}
+
+// A dynamic controller for the tests: the paper's controls, plus two states of its own,
+// s0' = 1 (a clock) and s1' = e_z (the integral of the vertical error, scaled units).
+class ClockAndIntegralController final : public Controller {
+ public:
+  explicit ClockAndIntegralController(TrackingController inner) : inner_(std::move(inner)) {}
+  std::string name() const override { return "clock_and_integral"; }
+  nlohmann::json parameters() const override { return inner_.parameters(); }
+  const Command& command() const override { return inner_.command(); }
+  std::size_t state_size() const override { return 2; }
+  std::vector<double> initial_state(double t0, const State&) const override { return {t0, 0.0}; }
+  ControllerOutput evaluate(double t, const State& s, std::span<const double>,
+                            std::span<double> derivative) const override {
+    derivative[0] = 1.0;
+    derivative[1] = s[state_index::z] - inner_.command().at(t).z / inner_.model().g;
+    return inner_.output(t, s);
+  }
+
+ private:
+  TrackingController inner_;
+};
+
+}  // namespace
+
+// Owners hold what they use: a controller cannot be built from temporaries it would outlive.
+static_assert(!std::is_constructible_v<TrackingController, ScaledModel, NoeManeuver,
+                                       FeedbackGains, ConstantPitchReference>);
+static_assert(!std::is_constructible_v<InternalDynamics, ScaledModel, NoeManeuver, double>);
+
 TEST_CASE("simulation: from trim with a level command the closed loop holds for 120 s",
           "[simulation]") {
-  const ScaledModel model = scale(dc8_default());
-  const TrimPoint trim = trim_level_flight(model, 130.0);
-  const LevelFlight command(130.0);
-  const ConstantPitchReference reference(trim.theta);
+  const Plant plant(dc8_default());
+  const TrimPoint trim = trim_level_flight(plant.model(), 130.0);
+  const auto command = std::make_shared<const LevelFlight>(130.0);
   for (const FeedbackGains& gains :
        {printed_gains_feedback_only(), printed_gains_with_feedforward()}) {
-    const TrackingController controller(model, command, gains, reference);
-    const SimulationResult result = simulate_closed_loop(controller, trim.state);
+    const TrackingController controller(plant.model(), command, gains, constant_pitch(trim.theta));
+    const SimulationResult result = simulate_closed_loop(plant, controller, trim.state);
     REQUIRE(result.samples.size() == 12001);
     CHECK(result.samples.back().t == Approx(120.0));
     CHECK(tracking_metrics(result).max_total_error_m < 1e-6);
+    CHECK(!result.failure);
   }
 }
 
 TEST_CASE("simulation: the demand is what eqs (25)-(26) say", "[simulation]") {
   const ScaledModel model = scale(dc8_default());
-  const NoeManeuver command;
-  const ConstantPitchReference reference(0.02);
+  const auto command = std::make_shared<const NoeManeuver>();
   const FeedbackGains gains = printed_gains_feedback_only();
-  const TrackingController controller(model, command, gains, reference);
+  const TrackingController controller(model, command, gains, constant_pitch(0.02));
   State s;
   s << 0.3, 13.0, -0.2, 0.1, 0.05, 0.01;
   const double t = 10.0;
-  const CommandPoint c = scaled(command.at(t), model.g);
+  const CommandPoint c = scaled(command->at(t), model.g);
   const Demand d = controller.demand(t, s);
   CHECK(d.v_x == Approx(c.x_ddot - (0.01 / 0.1) * (13.0 - c.x_dot) - (0.2 / 0.01) * (0.3 - c.x)));
   const Eigen::Vector4d k = gains.k;
   CHECK(d.v_z == Approx(c.z_ddot - k[0] * (-0.2 - c.z) - k[1] * (0.1 - c.z_dot) -
                         k[2] * (0.05 - 0.02) - k[3] * 0.01));
-  // and the controls realise it
+  // The output returns the demand beside the controls, and the controls realise it.
+  const ControllerOutput out = controller.output(t, s);
+  CHECK(out.demand.v_x == d.v_x);
+  CHECK(out.demand.v_z == d.v_z);
   const Accelerations a = accelerations(model, s, controller.controls(t, s));
   CHECK(a.x_ddot == Approx(d.v_x).epsilon(1e-10));
   CHECK(a.z_ddot == Approx(d.v_z).epsilon(1e-10));
 }
 
+TEST_CASE("simulation: the plant/controller split leaves the Fig 2 and Fig 6 numbers as they were",
+          "[simulation]") {
+  // Values of the suite before the split (README, Reproduced numbers: 10.87 m and 0.02827 m),
+  // to 1e-9 relative: the same model as plant with ideal actuators is the paper's run.
+  const AircraftData aircraft = dc8_default();
+  const Plant plant(aircraft);
+  const ScaledModel& model = plant.model();
+  SECTION("Fig 2: feedback only, speed step 100 -> 130 m/s, printed gains") {
+    const auto command = std::make_shared<const NoeManeuver>(
+        NoeParameters{.speed_mps = 130.0, .speed_before_mps = 100.0});
+    const TrackingController controller(model, command, printed_gains_feedback_only(),
+                                        constant_pitch(trim_level_flight(model, 130.0).theta));
+    const SimulationResult r =
+        simulate_closed_loop(plant, controller, trim_level_flight(model, 100.0).state);
+    CHECK(tracking_metrics(r).max_total_error_m == Approx(10.867863610444402).epsilon(1e-9));
+  }
+  SECTION("Fig 6: feedforward + feedback from the printed initial state") {
+    const auto command = std::make_shared<const NoeManeuver>();
+    const InternalDynamics dynamics(model, command, 130.0);
+    const TrackingController controller(
+        model, command, printed_gains_with_feedforward(),
+        std::make_shared<const BoundedPitchReference>(invert_picard(dynamics)));
+    State start;
+    start << 0.0, 130.0 / model.g, 0.0, 0.0, 0.0227, 0.0;
+    const SimulationResult r = simulate_closed_loop(plant, controller, start);
+    CHECK(tracking_metrics(r).max_total_error_m == Approx(0.02827256605557479).epsilon(1e-9));
+  }
+}
+
 TEST_CASE("simulation: from the exact initial state the feedforward loop tracks to 1e-4 m",
           "[simulation]") {
-  const ScaledModel model = scale(dc8_default());
-  const NoeManeuver command;
+  const Plant plant(dc8_default());
+  const ScaledModel& model = plant.model();
+  const auto command = std::make_shared<const NoeManeuver>();
   const InternalDynamics dynamics(model, command, 130.0);
-  const BoundedPitchReference feedforward(invert_picard(dynamics));
+  const auto feedforward = std::make_shared<const BoundedPitchReference>(invert_picard(dynamics));
   const TrackingController controller(model, command, printed_gains_with_feedforward(),
                                       feedforward);
-  const PitchReferencePoint eta = feedforward.at(0.0);
+  const PitchReferencePoint eta = feedforward->at(0.0);
   State start;
   start << 0.0, 130.0 / model.g, 0.0, 0.0, eta.theta, eta.theta_dot;
-  const SimulationResult result = simulate_closed_loop(controller, start);
+  const SimulationResult result = simulate_closed_loop(plant, controller, start);
   const TrackingMetrics m = tracking_metrics(result);
   INFO("max total error " << m.max_total_error_m << " m");
   CHECK(m.max_total_error_m < 1e-4);
-  // The pitch follows theta* too: exact tracking means the internal state is eta_s(t).
+  // The pitch follows theta* too: exact tracking means the internal state is eta_s(t); the
+  // metric measures it against the controller's own reference.
   double worst = 0.0;
   for (const TrajectorySample& s : result.samples) {
-    worst = std::max(worst, std::abs(s.state[state_index::theta] - feedforward.at(s.t).theta));
+    worst = std::max(worst, std::abs(s.state[state_index::theta] - feedforward->at(s.t).theta));
   }
   CHECK(worst < 1e-6);
+  CHECK(m.max_pitch_deviation_rad == Approx(worst).margin(1e-15));
+}
+
+TEST_CASE("simulation: a dynamic controller's state is integrated with the plant's",
+          "[simulation]") {
+  const Plant plant(dc8_default());
+  const ScaledModel& model = plant.model();
+  const auto command = std::make_shared<const NoeManeuver>();
+  const ClockAndIntegralController controller(
+      TrackingController(model, command, printed_gains_with_feedforward(),
+                         constant_pitch(trim_level_flight(model, 130.0).theta)));
+  SimulationOptions options;
+  options.duration_s = 20.0;
+  options.start_s = 1.5;
+  const SimulationResult r =
+      simulate_closed_loop(plant, controller, trim_level_flight(model, 130.0).state, options);
+  REQUIRE(r.samples.back().controller_state.size() == 2);
+  CHECK(r.samples.back().controller_state[0] == Approx(21.5).epsilon(1e-9));
+  // The integral of e_z against the trapezoid rule on the samples (0.01 s, smooth e_z).
+  double trapezoid = 0.0;
+  for (std::size_t i = 1; i < r.samples.size(); ++i) {
+    trapezoid += 0.5 * (error_z_m(r.samples[i], r.g) + error_z_m(r.samples[i - 1], r.g)) / r.g *
+                 (r.samples[i].t - r.samples[i - 1].t);
+  }
+  CHECK(std::abs(trapezoid) > 1e-3);  // the manoeuvre leaves an error to integrate
+  CHECK(r.samples.back().controller_state[1] == Approx(trapezoid).epsilon(1e-4));
+  // A dynamic controller has no static controls().
+  CHECK_THROWS_AS(controller.controls(0.0, r.samples[0].state), InputError);
 }
 
 TEST_CASE("simulation: divergence stops the run with when and why", "[simulation]") {
-  const ScaledModel model = scale(dc8_default());
-  const TrimPoint trim = trim_level_flight(model, 130.0);
-  const LevelFlight command(130.0);
-  const ConstantPitchReference reference(trim.theta);
+  const Plant plant(dc8_default());
+  const TrimPoint trim = trim_level_flight(plant.model(), 130.0);
+  const auto command = std::make_shared<const LevelFlight>(130.0);
   FeedbackGains unstable = printed_gains_with_feedforward();
   unstable.k = Eigen::Vector4d(-2.0, -5.0, -20.0, 0.0);  // too weak for the saddle
-  const TrackingController controller(model, command, unstable, reference);
+  const TrackingController controller(plant.model(), command, unstable,
+                                      constant_pitch(trim.theta));
   State start = trim.state;
   start[state_index::theta] += 0.01;
-  REQUIRE_THROWS_AS(simulate_closed_loop(controller, start), SimulationError);
-  REQUIRE_THROWS_WITH(simulate_closed_loop(controller, start),
+  REQUIRE_THROWS_AS(simulate_closed_loop(plant, controller, start), SimulationError);
+  REQUIRE_THROWS_WITH(simulate_closed_loop(plant, controller, start),
                       Contains("t = ") && Contains("state"));
+  try {
+    simulate_closed_loop(plant, controller, start);
+  } catch (const SimulationError& e) {
+    CHECK(e.kind() == SimulationFailure::diverged);
+    REQUIRE(e.time_s().has_value());
+    CHECK(*e.time_s() > 0.0);
+  }
+  SECTION("with stop_at_failure the run ends there and says so") {
+    SimulationOptions options;
+    options.stop_at_failure = true;
+    const SimulationResult r = simulate_closed_loop(plant, controller, start, options);
+    REQUIRE(r.failure.has_value());
+    CHECK(r.failure->kind == SimulationFailure::diverged);
+    CHECK(r.failure->time_s > 0.0);
+    CHECK(r.failure->time_s < 120.0);
+    CHECK_THAT(r.failure->message, Contains("diverged"));
+    REQUIRE(!r.samples.empty());
+    CHECK(r.samples.back().t < r.failure->time_s);
+  }
 }
 
 TEST_CASE("simulation: bad options are input errors", "[simulation]") {
-  const ScaledModel model = scale(dc8_default());
-  const TrimPoint trim = trim_level_flight(model, 130.0);
-  const LevelFlight command(130.0);
-  const ConstantPitchReference reference(trim.theta);
-  const TrackingController controller(model, command, printed_gains_with_feedforward(), reference);
+  const Plant plant(dc8_default());
+  const TrimPoint trim = trim_level_flight(plant.model(), 130.0);
+  const auto command = std::make_shared<const LevelFlight>(130.0);
+  const TrackingController controller(plant.model(), command, printed_gains_with_feedforward(),
+                                      constant_pitch(trim.theta));
   SimulationOptions options;
   options.duration_s = -1.0;
-  CHECK_THROWS_AS(simulate_closed_loop(controller, trim.state, options), InputError);
+  CHECK_THROWS_AS(simulate_closed_loop(plant, controller, trim.state, options), InputError);
   State bad = trim.state;
   bad[0] = NAN;
-  CHECK_THROWS_AS(simulate_closed_loop(controller, bad), InputError);
+  CHECK_THROWS_AS(simulate_closed_loop(plant, controller, bad), InputError);
   FeedbackGains gains = printed_gains_with_feedforward();
   gains.eps1 = 0.0;
-  CHECK_THROWS_AS(TrackingController(model, command, gains, reference), InputError);
+  CHECK_THROWS_AS(TrackingController(plant.model(), command, gains, constant_pitch(trim.theta)),
+                  InputError);
+  CHECK_THROWS_AS(TrackingController(plant.model(), nullptr, gains, constant_pitch(trim.theta)),
+                  InputError);
 }

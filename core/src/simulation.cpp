@@ -1,10 +1,10 @@
 #include "ctol/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
-
-#include "ctol/errors.hpp"
+#include <nlohmann/json.hpp>
 
 namespace ctol {
 namespace {
@@ -18,11 +18,47 @@ std::string describe_state(const State& s) {
                      fmt::join(s.data(), s.data() + 6, ", "));
 }
 
-}  // namespace
+// The combined state of a run: [aircraft (6) | actuators | controller].
+struct StateLayout {
+  std::size_t actuators = 0;
+  std::size_t controller = 0;
+  std::size_t size() const { return 6 + actuators + controller; }
+  std::span<const double> actuator_part(std::span<const double> y) const {
+    return y.subspan(6, actuators);
+  }
+  std::span<double> actuator_part(std::span<double> y) const { return y.subspan(6, actuators); }
+  std::span<const double> controller_part(std::span<const double> y) const {
+    return y.subspan(6 + actuators, controller);
+  }
+  std::span<double> controller_part(std::span<double> y) const {
+    return y.subspan(6 + actuators, controller);
+  }
+};
 
-SimulationResult simulate_closed_loop(const TrackingController& controller,
-                                      const State& initial_state,
-                                      const SimulationOptions& options) {
+// The controller at t; a transform failure becomes a SimulationError that says when.
+ControllerOutput evaluate_controller(const Controller& controller, const StateLayout& layout,
+                                     double t, std::span<const double> y,
+                                     std::span<double> dydt) {
+  try {
+    return controller.evaluate(t, as_state(y), layout.controller_part(y),
+                               layout.controller_part(dydt));
+  } catch (const TransformError& e) {
+    throw SimulationError(fmt::format("at t = {:.6f} s: {}", t, e.what()),
+                          SimulationFailure::transform_infeasible, t);
+  }
+}
+
+std::vector<double> output_times_of(const SimulationOptions& options) {
+  const auto count =
+      static_cast<std::size_t>(std::llround(options.duration_s / options.output_step_s));
+  std::vector<double> times(count + 1);
+  for (std::size_t i = 0; i <= count; ++i) {
+    times[i] = options.start_s + static_cast<double>(i) * options.output_step_s;
+  }
+  return times;
+}
+
+void check_inputs(const State& initial_state, const SimulationOptions& options) {
   if (!(options.duration_s > 0.0) || !(options.output_step_s > 0.0)) {
     throw InputError(fmt::format("simulation: duration {} s and output step {} s must be positive",
                                  options.duration_s, options.output_step_s));
@@ -30,90 +66,165 @@ SimulationResult simulate_closed_loop(const TrackingController& controller,
   if (!initial_state.allFinite()) {
     throw InputError("simulation: initial state is not finite: " + describe_state(initial_state));
   }
-  const ScaledModel& model = controller.model();
-  const double g = model.g;
-  const double t0 = options.start_s;
-  const auto count =
-      static_cast<std::size_t>(std::llround(options.duration_s / options.output_step_s));
-  std::vector<double> output_times(count + 1);
-  for (std::size_t i = 0; i <= count; ++i) {
-    output_times[i] = t0 + static_cast<double>(i) * options.output_step_s;
+}
+
+// Initial value of the combined state: the aircraft's, then the actuators where the commanded
+// controls at t0 put them, then the controller's own.
+std::vector<double> initial_value(const Plant& plant, const Controller& controller,
+                                  const StateLayout& layout, const State& initial_state,
+                                  double t0) {
+  std::vector<double> y(layout.size());
+  std::copy(initial_state.data(), initial_state.data() + 6, y.begin());
+  const std::vector<double> own = controller.initial_state(t0, initial_state);
+  if (own.size() != layout.controller) {
+    throw InputError(fmt::format("simulation: controller '{}' gave {} initial states for {}",
+                                 controller.name(), own.size(), layout.controller));
   }
+  std::copy(own.begin(), own.end(), y.begin() + static_cast<long>(6 + layout.actuators));
+  if (layout.actuators > 0) {
+    std::vector<double> scratch(layout.size());
+    const Controls commanded =
+        evaluate_controller(controller, layout, t0, y, scratch).controls;
+    const std::vector<double> actuators = plant.initial_actuator_state(initial_state, commanded);
+    std::copy(actuators.begin(), actuators.end(), y.begin() + 6);
+  }
+  return y;
+}
+
+// One output sample, with the divergence checks of the run.
+TrajectorySample make_sample(const Plant& plant, const Controller& controller,
+                             const StateLayout& layout, const SimulationOptions& options,
+                             double t, std::span<const double> y, std::span<double> scratch) {
+  TrajectorySample sample;
+  sample.t = t;
+  sample.state = as_state(y);
+  sample.command = controller.command().at(t);
+  const ControllerOutput out = evaluate_controller(controller, layout, t, y, scratch);
+  sample.commanded = out.controls;
+  sample.demand = out.demand;
+  sample.controls = plant.applied_controls(sample.state, out.controls, layout.actuator_part(y),
+                                           layout.actuator_part(scratch));
+  sample.elevator_rad = plant.elevator_deflection(sample.state, sample.controls);
+  sample.elevator_commanded_rad =
+      plant.actuators().mode == ActuatorMode::ideal
+          ? sample.elevator_rad
+          : plant.elevator_deflection(sample.state, sample.commanded);
+  if (controller.has_pitch_reference()) sample.pitch_reference_rad = controller.pitch_reference(t);
+  const std::span<const double> own = layout.controller_part(y);
+  sample.controller_state.assign(own.begin(), own.end());
+
+  const double g = plant.model().g;
+  const double total = std::hypot(error_x_m(sample, g), error_z_m(sample, g));
+  const double pitch = sample.state[state_index::theta];
+  if (std::abs(pitch) > options.max_abs_pitch_rad) {
+    throw SimulationError(
+        fmt::format("diverged at t = {:.3f} s: |pitch| {:.4g} rad > {} rad; state {}", t,
+                    std::abs(pitch), options.max_abs_pitch_rad, describe_state(sample.state)),
+        SimulationFailure::diverged, t);
+  }
+  if (total > options.max_tracking_error_m) {
+    throw SimulationError(
+        fmt::format("diverged at t = {:.3f} s: tracking error {:.4g} m > {} m; state {}", t, total,
+                    options.max_tracking_error_m, describe_state(sample.state)),
+        SimulationFailure::diverged, t);
+  }
+  return sample;
+}
+
+}  // namespace
+
+double error_x_m(const TrajectorySample& s, double g) {
+  return s.state[state_index::x] * g - s.command.x;
+}
+
+double error_z_m(const TrajectorySample& s, double g) {
+  return s.state[state_index::z] * g - s.command.z;
+}
+
+SimulationResult simulate_closed_loop(const Plant& plant, const Controller& controller,
+                                      const State& initial_state,
+                                      const SimulationOptions& options) {
+  check_inputs(initial_state, options);
+  const StateLayout layout{plant.actuator_state_size(), controller.state_size()};
+  const std::vector<double> output_times = output_times_of(options);
+  const std::vector<double> y0 =
+      initial_value(plant, controller, layout, initial_state, options.start_s);
 
   auto right_hand_side = [&](double t, std::span<const double> y, std::span<double> dydt) {
     const State s = as_state(y);
-    Controls u;
-    try {
-      u = controller.controls(t, s);
-    } catch (const TransformError& e) {
-      throw SimulationError(fmt::format("at t = {:.6f} s: {}", t, e.what()));
-    }
-    Eigen::Map<State>(dydt.data()) = state_derivative(model, s, u);
+    const ControllerOutput out = evaluate_controller(controller, layout, t, y, dydt);
+    const Controls u = plant.applied_controls(s, out.controls, layout.actuator_part(y),
+                                              layout.actuator_part(dydt));
+    Eigen::Map<State>(dydt.data()) = plant.derivative(s, u);
   };
 
   SimulationResult result;
-  result.g = g;
-  result.samples.reserve(count + 1);
+  result.g = plant.model().g;
+  result.output_step_s = options.output_step_s;
+  result.samples.reserve(output_times.size());
+  std::vector<double> scratch(layout.size());
   auto observer = [&](double t, std::span<const double> y) {
-    TrajectorySample sample;
-    sample.t = t;
-    sample.state = as_state(y);
-    sample.command = controller.command().at(t);
-    try {
-      sample.controls = controller.controls(t, sample.state, &sample.demand);
-    } catch (const TransformError& e) {
-      throw SimulationError(fmt::format("at t = {:.6f} s: {}", t, e.what()));
-    }
-    const double ex = sample.state[state_index::x] * g - sample.command.x;
-    const double ez = sample.state[state_index::z] * g - sample.command.z;
-    const double pitch = sample.state[state_index::theta];
-    if (std::abs(pitch) > options.max_abs_pitch_rad) {
-      throw SimulationError(
-          fmt::format("diverged at t = {:.3f} s: |pitch| {:.4g} rad > {} rad; "
-                      "state {}",
-                      t, std::abs(pitch), options.max_abs_pitch_rad, describe_state(sample.state)));
-    }
-    if (std::hypot(ex, ez) > options.max_tracking_error_m) {
-      throw SimulationError(fmt::format(
-          "diverged at t = {:.3f} s: tracking error {:.4g} m > {} m; "
-          "state {}",
-          t, std::hypot(ex, ez), options.max_tracking_error_m, describe_state(sample.state)));
-    }
-    result.samples.push_back(sample);
+    result.samples.push_back(make_sample(plant, controller, layout, options, t, y, scratch));
   };
 
-  const std::vector<double> breakpoints = controller.command().breakpoints();
-  result.statistics =
-      integrate_ode(6, right_hand_side, t0, std::span<const double>(initial_state.data(), 6),
-                    output_times, breakpoints, observer, options.ode);
+  try {
+    result.statistics = integrate_ode(layout.size(), right_hand_side, options.start_s, y0,
+                                      output_times, controller.breakpoints(), observer, options.ode);
+  } catch (const SimulationError& e) {
+    if (!options.stop_at_failure) throw;
+    const double reached = result.samples.empty() ? options.start_s : result.samples.back().t;
+    result.failure = SimulationFailureReport{e.kind(), e.time_s().value_or(reached), e.what()};
+  }
   return result;
 }
 
 TrackingMetrics tracking_metrics(const SimulationResult& r) {
   TrackingMetrics m;
+  double sum_of_squares = 0.0;
   for (const TrajectorySample& s : r.samples) {
-    const double ex = s.state[state_index::x] * r.g - s.command.x;
-    const double ez = s.state[state_index::z] * r.g - s.command.z;
+    const double ex = error_x_m(s, r.g);
+    const double ez = error_z_m(s, r.g);
     const double total = std::hypot(ex, ez);
     if (total > m.max_total_error_m) {
       m.max_total_error_m = total;
       m.time_of_max_total_error_s = s.t;
     }
+    sum_of_squares += total * total;
     m.max_abs_ex_m = std::max(m.max_abs_ex_m, std::abs(ex));
     m.max_abs_ez_m = std::max(m.max_abs_ez_m, std::abs(ez));
     m.max_abs_ux = std::max(m.max_abs_ux, std::abs(s.controls.u_x));
     m.max_abs_um = std::max(m.max_abs_um, std::abs(s.controls.u_m));
+    if (std::isfinite(s.pitch_reference_rad)) {
+      const double deviation = std::abs(s.state[state_index::theta] - s.pitch_reference_rad);
+      m.max_pitch_deviation_rad =
+          std::isnan(m.max_pitch_deviation_rad) ? deviation
+                                                : std::max(m.max_pitch_deviation_rad, deviation);
+    }
+  }
+  if (!r.samples.empty()) {
+    m.rms_total_error_m = std::sqrt(sum_of_squares / static_cast<double>(r.samples.size()));
   }
   return m;
 }
 
+namespace {
+
+// JSON has no NaN: a quantity that is not known is null.
+nlohmann::json number_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
 nlohmann::json to_json(const TrackingMetrics& m) {
   return {{"max_total_error_m", m.max_total_error_m},
+          {"rms_total_error_m", m.rms_total_error_m},
           {"max_abs_ex_m", m.max_abs_ex_m},
           {"max_abs_ez_m", m.max_abs_ez_m},
           {"time_of_max_total_error_s", m.time_of_max_total_error_s},
           {"max_abs_ux", m.max_abs_ux},
-          {"max_abs_um_radps2", m.max_abs_um}};
+          {"max_abs_um_radps2", m.max_abs_um},
+          {"max_pitch_deviation_rad", number_or_null(m.max_pitch_deviation_rad)}};
 }
 
 nlohmann::json to_json(const OdeStatistics& s) {
@@ -126,18 +237,70 @@ nlohmann::json to_json(const OdeStatistics& s) {
           {"restarts", s.restarts}};
 }
 
+nlohmann::json to_json(const SimulationFailureReport& f) {
+  return {{"kind", to_string(f.kind)}, {"time_s", f.time_s}, {"message", f.message}};
+}
+
+ActuatorReport actuator_report(const SimulationResult& r, const ActuatorLimits& limits) {
+  ActuatorReport a;
+  if (r.samples.empty()) return a;
+  a.peak_thrust_to_weight = -std::numeric_limits<double>::infinity();
+  a.min_thrust_to_weight = std::numeric_limits<double>::infinity();
+  const double dt = r.output_step_s;
+  for (std::size_t i = 0; i < r.samples.size(); ++i) {
+    const TrajectorySample& s = r.samples[i];
+    a.peak_thrust_to_weight = std::max(a.peak_thrust_to_weight, s.controls.u_x);
+    a.min_thrust_to_weight = std::min(a.min_thrust_to_weight, s.controls.u_x);
+    // NaN (unknown elevator) propagates through max: the report says "not known".
+    a.peak_elevator_rad = std::isnan(s.elevator_rad)
+                              ? s.elevator_rad
+                              : std::max(a.peak_elevator_rad, std::abs(s.elevator_rad));
+    if (s.commanded.u_x > limits.thrust_to_weight_max) a.seconds_thrust_above_max += dt;
+    if (s.commanded.u_x < limits.thrust_to_weight_min) a.seconds_thrust_below_min += dt;
+    if (std::abs(s.elevator_commanded_rad) > limits.elevator_max_rad)
+      a.seconds_elevator_beyond_max += dt;
+    if (i == 0) continue;
+    const TrajectorySample& previous = r.samples[i - 1];
+    const double step = s.t - previous.t;
+    const double rate = std::abs(s.elevator_rad - previous.elevator_rad) / step;
+    a.peak_elevator_rate_radps =
+        std::isnan(rate) ? rate : std::max(a.peak_elevator_rate_radps, rate);
+    const double commanded_rate =
+        std::abs(s.elevator_commanded_rad - previous.elevator_commanded_rad) / step;
+    if (limits.elevator_rate_max_radps > 0.0 && commanded_rate > limits.elevator_rate_max_radps)
+      a.seconds_elevator_rate_beyond_max += dt;
+  }
+  a.feasible = a.seconds_thrust_above_max == 0.0 && a.seconds_thrust_below_min == 0.0 &&
+               a.seconds_elevator_beyond_max == 0.0 && a.seconds_elevator_rate_beyond_max == 0.0;
+  return a;
+}
+
+nlohmann::json to_json(const ActuatorReport& a) {
+  constexpr double degree = 3.14159265358979323846 / 180.0;
+  return {{"peak_thrust_to_weight", a.peak_thrust_to_weight},
+          {"min_thrust_to_weight", a.min_thrust_to_weight},
+          {"peak_elevator_deg", number_or_null(a.peak_elevator_rad / degree)},
+          {"peak_elevator_rate_degps", number_or_null(a.peak_elevator_rate_radps / degree)},
+          {"seconds_thrust_above_max", a.seconds_thrust_above_max},
+          {"seconds_thrust_below_min", a.seconds_thrust_below_min},
+          {"seconds_elevator_beyond_max", a.seconds_elevator_beyond_max},
+          {"seconds_elevator_rate_beyond_max", a.seconds_elevator_rate_beyond_max},
+          {"feasible", a.feasible}};
+}
+
 CsvTable trajectory_table(const SimulationResult& r) {
   CsvTable table({"t_s", "X_m", "Z_m", "Xc_m", "Zc_m", "Vx_mps", "Vz_mps", "ex_m", "ez_m",
                   "total_error_m", "theta_rad", "theta_dot_radps", "u_x", "u_m_radps2", "v_x_g",
-                  "v_z_g"});
+                  "v_z_g", "delta_e_rad", "u_x_commanded", "u_m_commanded_radps2"});
   for (const TrajectorySample& s : r.samples) {
     const State si = state_to_si(s.state, r.g);
-    const double ex = si[state_index::x] - s.command.x;
-    const double ez = si[state_index::z] - s.command.z;
+    const double ex = error_x_m(s, r.g);
+    const double ez = error_z_m(s, r.g);
     table.add_row({s.t, si[state_index::x], si[state_index::z], s.command.x, s.command.z,
                    si[state_index::x_dot], si[state_index::z_dot], ex, ez, std::hypot(ex, ez),
                    si[state_index::theta], si[state_index::theta_dot], s.controls.u_x,
-                   s.controls.u_m, s.demand.v_x, s.demand.v_z});
+                   s.controls.u_m, s.demand.v_x, s.demand.v_z, s.elevator_rad, s.commanded.u_x,
+                   s.commanded.u_m});
   }
   return table;
 }

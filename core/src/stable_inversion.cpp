@@ -5,6 +5,7 @@
 #include <limits>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "ctol/control_transform.hpp"
 #include "ctol/errors.hpp"
@@ -41,16 +42,18 @@ void SaddleDynamics::set_linearisation(double trim_theta, double a43, double a44
   unstable_ = 0.5 * (a44 + root);
 }
 
-InternalDynamics::InternalDynamics(const ScaledModel& model, const Command& command,
+InternalDynamics::InternalDynamics(const ScaledModel& model,
+                                   std::shared_ptr<const Command> command,
                                    double reference_speed_mps)
-    : model_(model), command_(command) {
+    : model_(model), command_(std::move(command)) {
+  if (!command_) throw InputError("stable inversion: no command given");
   // One trim serves both ends of the horizon: the speed before and after the manoeuvre must be
   // the reference speed (a speed step would need a second saddle at t -> +inf).
-  const std::vector<double> breaks = command.breakpoints();
+  const std::vector<double> breaks = command_->breakpoints();
   const double before = breaks.empty() ? -1.0 : breaks.front() - 1.0;
   const double after = breaks.empty() ? 1.0 : breaks.back() + 1.0;
   for (double t : {before, after}) {
-    const CommandPoint c = command.at(t);
+    const CommandPoint c = command_->at(t);
     if (std::abs(c.x_dot - reference_speed_mps) > 1e-9 * reference_speed_mps || c.z_dot != 0.0 ||
         c.x_ddot != 0.0 || c.z_ddot != 0.0) {
       throw InversionError(fmt::format(
@@ -66,7 +69,7 @@ InternalDynamics::InternalDynamics(const ScaledModel& model, const Command& comm
 double InternalDynamics::operator()(double theta, double theta_dot, double t, int side) const {
   const double at = side < 0 ? std::nextafter(t, -std::numeric_limits<double>::infinity()) : t;
   try {
-    return internal_dynamics(model_, command_.at(at), theta, theta_dot);
+    return internal_dynamics(model_, command_->at(at), theta, theta_dot);
   } catch (const TransformError& e) {
     throw InversionError(
         fmt::format("internal dynamics at t = {:.6f} s, theta = {:.6g} rad, "
@@ -407,6 +410,14 @@ double BoundedPitchReference::theta_ddot(double t) const {
   return quintic_hermite(h, t - grid[i], s.theta[i], s.theta_dot[i], s.theta_ddot_right[i],
                          s.theta[i + 1], s.theta_dot[i + 1], s.theta_ddot_left[i + 1])
       .second;
+}
+
+nlohmann::json BoundedPitchReference::describe() const {
+  return {{"type", "bounded_solution"},
+          {"method", solution_.method},
+          {"grid_points", solution_.grid.t.size()},
+          {"start_s", solution_.grid.t.front()},
+          {"end_s", solution_.grid.t.back()}};
 }
 
 nlohmann::json to_json(const InversionIteration& it) {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "ctol/errors.hpp"
 
@@ -35,10 +36,23 @@ Eigen::Vector4d lqr_k(const NominalSystem& nominal, const LqrWeights& weights) {
   return design_pitch_loop(nominal, weights).K.row(0).transpose();
 }
 
-TrackingController::TrackingController(const ScaledModel& model, const Command& command,
+nlohmann::json ConstantPitchReference::describe() const {
+  return {{"type", "constant"}, {"theta_rad", theta_}};
+}
+
+TrackingController::TrackingController(const ScaledModel& design_model,
+                                       std::shared_ptr<const Command> command,
                                        const FeedbackGains& gains,
-                                       const PitchReference& pitch_reference)
-    : model_(model), command_(command), gains_(gains), pitch_reference_(pitch_reference) {
+                                       std::shared_ptr<const PitchReference> pitch_reference,
+                                       std::string name)
+    : model_(design_model),
+      command_(std::move(command)),
+      gains_(gains),
+      pitch_reference_(std::move(pitch_reference)),
+      name_(std::move(name)) {
+  if (!command_ || !pitch_reference_) {
+    throw InputError("tracking controller: the command and the pitch reference must be given");
+  }
   if (!(gains.eps1 > 0.0) || !(gains.beta1 > 0.0) || !(gains.beta2 > 0.0)) {
     // Eq (25) is exponentially stable only for beta1, beta2 > 0 and eps1 > 0.
     throw InputError(
@@ -52,8 +66,8 @@ TrackingController::TrackingController(const ScaledModel& model, const Command& 
 
 Demand TrackingController::demand(double t, const State& s) const {
   using namespace state_index;
-  const CommandPoint c = scaled(command_.at(t), model_.g);
-  const PitchReferencePoint r = pitch_reference_.at(t);
+  const CommandPoint c = scaled(command_->at(t), model_.g);
+  const PitchReferencePoint r = pitch_reference_->at(t);
   const Eigen::Vector4d& k = gains_.k;
   Demand d;
   d.v_x = c.x_ddot - x_rate_gain_ * (s[x_dot] - c.x_dot) - x_position_gain_ * (s[x] - c.x);
@@ -62,10 +76,15 @@ Demand TrackingController::demand(double t, const State& s) const {
   return d;
 }
 
-Controls TrackingController::controls(double t, const State& s, Demand* demand_out) const {
+ControllerOutput TrackingController::output(double t, const State& s) const {
   const Demand d = demand(t, s);
-  if (demand_out != nullptr) *demand_out = d;
-  return transform_controls(model_, s, d);
+  return {transform_controls(model_, s, d), d};
+}
+
+nlohmann::json TrackingController::parameters() const {
+  return {{"gains", to_json(gains_)},
+          {"pitch_reference", pitch_reference_->describe()},
+          {"command", command_->describe()}};
 }
 
 }  // namespace ctol

@@ -2,6 +2,7 @@
 // its message, so a program can print e.what() as one clear line and exit non-zero.
 #pragma once
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -31,11 +32,40 @@ class TransformError : public Error {
   using Error::Error;
 };
 
-// An integration that failed or a closed loop that diverged.
+// Why a closed-loop run stopped early: what a sweep classifies its failures by.
+enum class SimulationFailure {
+  integrator,            // the ODE solver failed (step size underflow, non-finite values, ...)
+  diverged,              // pitch or tracking error past the divergence limits of the run
+  transform_infeasible,  // the control transform (13)-(14) has no physical solution
+};
+
+// An integration that failed or a closed loop that diverged, with the kind and the time.
 class SimulationError : public Error {
  public:
-  using Error::Error;
+  explicit SimulationError(const std::string& what,
+                           SimulationFailure kind = SimulationFailure::integrator,
+                           std::optional<double> time_s = std::nullopt)
+      : Error(what), kind_(kind), time_s_(time_s) {}
+  SimulationFailure kind() const { return kind_; }
+  std::optional<double> time_s() const { return time_s_; }
+
+ private:
+  SimulationFailure kind_;
+  std::optional<double> time_s_;
 };
+
+// "integrator", "diverged" or "transform_infeasible".
+inline const char* to_string(SimulationFailure kind) {
+  switch (kind) {
+    case SimulationFailure::diverged:
+      return "diverged";
+    case SimulationFailure::transform_infeasible:
+      return "transform_infeasible";
+    case SimulationFailure::integrator:
+      break;
+  }
+  return "integrator";
+}
 
 // The stable inversion did not produce a bounded solution.
 class InversionError : public Error {

@@ -1,13 +1,19 @@
-// Closed-loop simulation of eqs (6)-(8) under the tracking controller, with CVODE.
+// Closed-loop simulation: a plant (the true aircraft, eqs (6)-(8), and its actuators) under any
+// controller, integrated with CVODE together with the actuator and controller states.
 #pragma once
 
+#include <limits>
+#include <optional>
+#include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
+#include "ctol/controller.hpp"
+#include "ctol/errors.hpp"
 #include "ctol/ode_integrator.hpp"
+#include "ctol/plant.hpp"
 #include "ctol/results_io.hpp"
-#include "ctol/tracking_controller.hpp"
 
 namespace ctol {
 
@@ -19,43 +25,90 @@ struct SimulationOptions {
   // Divergence: the run stops with an error past these (SI).
   double max_abs_pitch_rad = 1.0;
   double max_tracking_error_m = 1000.0;
+  // On a failure mid-run (divergence, no physical controls, integrator failure): false throws
+  // SimulationError; true ends the run there and returns the samples so far with `failure` set,
+  // for studies where a method breaking down is the result.
+  bool stop_at_failure = false;
 };
 
 // One output sample: scaled state, controls and demand, and the command (SI).
 struct TrajectorySample {
   double t = 0.0;
   State state;
-  Controls controls;
+  Controls controls;   // applied: what acts on the aircraft
+  Controls commanded;  // what the controller asked for (equal with ideal actuators)
   Demand demand;
   CommandPoint command;
+  double elevator_rad = std::numeric_limits<double>::quiet_NaN();  // of `controls`
+  double elevator_commanded_rad = std::numeric_limits<double>::quiet_NaN();
+  // The controller's pitch reference theta*(t); NaN when it has none.
+  double pitch_reference_rad = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> controller_state;  // a dynamic controller's own state; empty otherwise
+};
+
+// Why and when a run with stop_at_failure ended early.
+struct SimulationFailureReport {
+  SimulationFailure kind = SimulationFailure::integrator;
+  double time_s = 0.0;
+  std::string message;
 };
 
 struct SimulationResult {
   std::vector<TrajectorySample> samples;
   OdeStatistics statistics;
   double g = 0.0;
+  double output_step_s = 0.0;
+  std::optional<SimulationFailureReport> failure;
 };
 
-// Integrates from `initial_state` (scaled) at options.start_s. Throws SimulationError saying when
-// and why (CVODE failure, non-finite state, transform error, divergence); nothing is written.
-SimulationResult simulate_closed_loop(const TrackingController& controller,
+// Integrates the plant from `initial_state` (scaled) at options.start_s under `controller`, the
+// actuator states and the controller's own state alongside. Throws SimulationError saying when
+// and why (CVODE failure, non-finite state, transform error, divergence) unless
+// options.stop_at_failure; InputError for bad options.
+SimulationResult simulate_closed_loop(const Plant& plant, const Controller& controller,
                                       const State& initial_state,
                                       const SimulationOptions& options = {});
 
+// The errors e_X = X - X_c, e_Z = Z - Z_c of a sample, in m.
+double error_x_m(const TrajectorySample& sample, double g);
+double error_z_m(const TrajectorySample& sample, double g);
+
 struct TrackingMetrics {
   double max_total_error_m = 0.0;  // max over the grid of sqrt(e_X^2 + e_Z^2)
+  double rms_total_error_m = 0.0;
   double max_abs_ex_m = 0.0;
   double max_abs_ez_m = 0.0;
   double time_of_max_total_error_s = 0.0;
   double max_abs_ux = 0.0;
   double max_abs_um = 0.0;
+  // max |theta - theta*| over the samples where the controller has a reference (NaN if none).
+  double max_pitch_deviation_rad = std::numeric_limits<double>::quiet_NaN();
 };
 TrackingMetrics tracking_metrics(const SimulationResult& result);
 nlohmann::json to_json(const TrackingMetrics& metrics);
 nlohmann::json to_json(const OdeStatistics& statistics);
+nlohmann::json to_json(const SimulationFailureReport& failure);
+
+// What the actuators did and how long the controller asked for more than they can give.
+struct ActuatorReport {
+  double peak_thrust_to_weight = 0.0;  // of the applied controls
+  double min_thrust_to_weight = 0.0;
+  double peak_elevator_rad = 0.0;  // NaN when the plant does not know its elevator
+  // By differences of the sampled angle (output step): jumps at breakpoints show as rates.
+  double peak_elevator_rate_radps = 0.0;
+  // Seconds (samples x output step) in which the commanded controls lay beyond each limit.
+  double seconds_thrust_above_max = 0.0;
+  double seconds_thrust_below_min = 0.0;
+  double seconds_elevator_beyond_max = 0.0;
+  double seconds_elevator_rate_beyond_max = 0.0;  // only when the limits have a rate limit
+  bool feasible = true;  // no limit touched
+};
+ActuatorReport actuator_report(const SimulationResult& result, const ActuatorLimits& limits);
+nlohmann::json to_json(const ActuatorReport& report);
 
 // Time, positions, commands, errors, total error, pitch, u_x = T/(mg) (thrust over weight), u_m,
-// and the demand (v_x, v_z) in g; SI, with the units in the column names.
+// the demand (v_x, v_z) in g, then the elevator angle and the commanded controls; SI, with the
+// units in the column names.
 CsvTable trajectory_table(const SimulationResult& result);
 
 }  // namespace ctol

@@ -3,10 +3,11 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "ctol/commands.hpp"
 #include "ctol/tracking_controller.hpp"
@@ -52,17 +53,18 @@ class SaddleDynamics {
 // values at its breakpoints, linearised at the trim of the level speed before the manoeuvre.
 class InternalDynamics final : public SaddleDynamics {
  public:
-  // `command` must outlive this object. `reference_speed_mps` is the level speed before the
-  // manoeuvre (Command::at(t -> -inf)); the trim there is the linearisation point.
-  InternalDynamics(const ScaledModel& model, const Command& command, double reference_speed_mps);
+  // `reference_speed_mps` is the level speed before the manoeuvre (Command::at(t -> -inf));
+  // the trim there is the linearisation point. The command is shared, immutable.
+  InternalDynamics(const ScaledModel& model, std::shared_ptr<const Command> command,
+                   double reference_speed_mps);
   double operator()(double theta, double theta_dot, double t, int side = +1) const override;
-  std::vector<double> breakpoints() const override { return command_.breakpoints(); }
+  std::vector<double> breakpoints() const override { return command_->breakpoints(); }
   const ScaledModel& model() const { return model_; }
-  const Command& command() const { return command_; }
+  const Command& command() const { return *command_; }
 
  private:
   ScaledModel model_;
-  const Command& command_;
+  std::shared_ptr<const Command> command_;
 };
 
 // theta~'' = a43 theta~ + a44 theta~' + forcing(t): a linear saddle, for tests and benchmarks of
@@ -147,6 +149,7 @@ class BoundedPitchReference final : public PitchReference {
  public:
   explicit BoundedPitchReference(BoundedSolution solution);
   PitchReferencePoint at(double t) const override;
+  nlohmann::json describe() const override;
   double theta_ddot(double t) const;
   const BoundedSolution& solution() const { return solution_; }
 

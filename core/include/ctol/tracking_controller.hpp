@@ -2,12 +2,16 @@
 // an optional feedforward pitch reference (40), (44), and the control transform (13)-(14).
 #pragma once
 
+#include <memory>
+#include <string>
+
 #include <Eigen/Core>
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "ctol/care.hpp"
 #include "ctol/commands.hpp"
 #include "ctol/control_transform.hpp"
+#include "ctol/controller.hpp"
 #include "ctol/normal_form.hpp"
 
 namespace ctol {
@@ -49,6 +53,8 @@ class PitchReference {
  public:
   virtual ~PitchReference() = default;
   virtual PitchReferencePoint at(double t) const = 0;
+  // What it is, for the metrics: {"type": ..., ...}.
+  virtual nlohmann::json describe() const = 0;
 };
 
 // Feedback only, eq (26): the trim pitch theta* of the commanded speed, theta_r' = 0.
@@ -56,31 +62,44 @@ class ConstantPitchReference final : public PitchReference {
  public:
   explicit ConstantPitchReference(double theta) : theta_(theta) {}
   PitchReferencePoint at(double) const override { return {theta_, 0.0}; }
+  nlohmann::json describe() const override;
 
  private:
   double theta_;
 };
 
-class TrackingController {
+// The paper's two-degree-of-freedom controller: eqs (25)-(26), or (44) with a feedforward pitch
+// reference, through the control transform (13)-(14) of its design model. It owns everything it
+// uses (the command and the reference are shared, immutable).
+class TrackingController final : public StaticController {
  public:
-  // `command` and `pitch_reference` must outlive the controller.
-  TrackingController(const ScaledModel& model, const Command& command, const FeedbackGains& gains,
-                     const PitchReference& pitch_reference);
+  TrackingController(const ScaledModel& design_model, std::shared_ptr<const Command> command,
+                     const FeedbackGains& gains,
+                     std::shared_ptr<const PitchReference> pitch_reference,
+                     std::string name = "tracking_controller");
 
   // The desired accelerations of eqs (25)-(26) (or (44) with a feedforward reference).
   Demand demand(double t, const State& state) const;
-  // The demand and the controls that realise it (eqs (13)-(14)); throws TransformError.
-  Controls controls(double t, const State& state, Demand* demand_out = nullptr) const;
+  // The demand and the controls that realise it on the design model (eqs (13)-(14)); throws
+  // TransformError.
+  ControllerOutput output(double t, const State& state) const override;
+
+  std::string name() const override { return name_; }
+  nlohmann::json parameters() const override;
+  const Command& command() const override { return *command_; }
+  bool has_pitch_reference() const override { return true; }
+  double pitch_reference(double t) const override { return pitch_reference_->at(t).theta; }
 
   const ScaledModel& model() const { return model_; }
-  const Command& command() const { return command_; }
   const FeedbackGains& gains() const { return gains_; }
+  const PitchReference& reference() const { return *pitch_reference_; }
 
  private:
   ScaledModel model_;
-  const Command& command_;
+  std::shared_ptr<const Command> command_;
   FeedbackGains gains_;
-  const PitchReference& pitch_reference_;
+  std::shared_ptr<const PitchReference> pitch_reference_;
+  std::string name_;
   double x_position_gain_, x_rate_gain_;
 };
 

@@ -1,0 +1,59 @@
+// The true aircraft a run integrates: its own scaled model (from its own aircraft file, which
+// may differ from the one a controller was designed on) and its actuators.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "ctol/actuators.hpp"
+#include "ctol/dynamics.hpp"
+
+namespace ctol {
+
+class Plant {
+ public:
+  // From aircraft data: eqs (6)-(10) of scale(aircraft), and the elevator angle of every control.
+  explicit Plant(const AircraftData& aircraft, Actuators actuators = {});
+  // From a scaled model alone (e.g. an eps = 0 approximation): no elevator angle is known, so
+  // only ideal actuators are possible (InputError for `limited`).
+  explicit Plant(const ScaledModel& model, Actuators actuators = {});
+
+  const ScaledModel& model() const { return model_; }
+  const Actuators& actuators() const { return actuators_; }
+  const std::optional<AircraftData>& aircraft() const { return aircraft_; }
+  bool knows_elevator() const { return elevator_.has_value(); }
+
+  // Actuator states integrated with the aircraft's: the engine thrust u_x and the elevator angle
+  // (in that order), present only with limited actuators that have dynamics.
+  std::size_t actuator_state_size() const;
+  std::vector<double> initial_actuator_state(const State& state,
+                                             const Controls& commanded) const;
+
+  // The controls that act when `commanded` is asked for: unchanged with ideal actuators;
+  // saturated (thrust first, then the elevator angle that thrust implies) with limited ones, or
+  // taken from the actuator states, whose derivatives go to `actuator_derivative`.
+  Controls applied_controls(const State& state, const Controls& commanded,
+                            std::span<const double> actuator_state,
+                            std::span<double> actuator_derivative) const;
+
+  // Elevator angle (rad) that gives these controls at this state; NaN when not known.
+  double elevator_deflection(const State& state, const Controls& controls) const;
+
+  // Eqs (6)-(8) of the plant.
+  State derivative(const State& state, const Controls& applied) const {
+    return state_derivative(model_, state, applied);
+  }
+
+ private:
+  double saturated_thrust(double commanded) const;
+  double saturated_elevator(double commanded) const;
+
+  ScaledModel model_;
+  Actuators actuators_;
+  std::optional<AircraftData> aircraft_;
+  std::optional<ElevatorMap> elevator_;
+};
+
+}  // namespace ctol

@@ -1,0 +1,113 @@
+#include "ctol/actuators.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "ctol/errors.hpp"
+
+namespace ctol {
+
+void validate(const ActuatorLimits& l) {
+  auto require = [](bool ok, const char* field, double value, const char* rule) {
+    if (!ok) {
+      throw InputError(fmt::format("actuators: '{}' = {:g} {}", field, value, rule));
+    }
+  };
+  auto finite = [](double x) { return std::isfinite(x); };
+  require(finite(l.thrust_to_weight_max) && l.thrust_to_weight_max > 0.0, "thrust_to_weight_max",
+          l.thrust_to_weight_max, "must be positive");
+  require(finite(l.thrust_to_weight_min) && l.thrust_to_weight_min >= 0.0 &&
+              l.thrust_to_weight_min < l.thrust_to_weight_max,
+          "thrust_to_weight_min", l.thrust_to_weight_min,
+          "must be >= 0 and below thrust_to_weight_max");
+  require(finite(l.elevator_max_rad) && l.elevator_max_rad > 0.0, "elevator_max_rad",
+          l.elevator_max_rad, "must be positive");
+  require(finite(l.engine_time_constant_s) && l.engine_time_constant_s >= 0.0,
+          "engine_time_constant_s", l.engine_time_constant_s, "must be >= 0 (0: no lag)");
+  require(finite(l.elevator_time_constant_s) && l.elevator_time_constant_s >= 0.0,
+          "elevator_time_constant_s", l.elevator_time_constant_s, "must be >= 0 (0: no servo)");
+  require(finite(l.elevator_rate_max_radps) && l.elevator_rate_max_radps >= 0.0,
+          "elevator_rate_max_radps", l.elevator_rate_max_radps, "must be >= 0 (0: no limit)");
+  // A rate limit acts on the servo's rate: without a servo there is no rate to limit.
+  require(l.elevator_rate_max_radps == 0.0 || l.elevator_time_constant_s > 0.0,
+          "elevator_rate_max_radps", l.elevator_rate_max_radps,
+          "needs elevator_time_constant_s > 0");
+}
+
+// Sources (README, Reconstruction, "Actuators"): four Pratt & Whitney JT3D-3B turbofans of
+// 18,000 lbf (80.07 kN) static take-off thrust each = 320.3 kN, T/W = 0.379 at 86,182.55 kg;
+// derated to 80 % at Mach 0.38 at sea level (assumed, a typical low-bypass turbofan lapse):
+// T/W = 0.303. Minimum 0: idle thrust neglected. Elevator travel +-25 deg (assumed). Engine
+// time constant 1.5 s, elevator servo 0.05 s with 40 deg/s (assumed, typical jet transport).
+ActuatorLimits dc8_actuator_limits() {
+  constexpr double lbf = 4.4482216152605;  // N
+  constexpr double degree = 3.14159265358979323846 / 180.0;
+  const double static_thrust_N = 4.0 * 18000.0 * lbf;
+  const double weight_N = 86182.55 * 9.80665;
+  ActuatorLimits l;
+  l.thrust_to_weight_max = 0.80 * static_thrust_N / weight_N;
+  l.thrust_to_weight_min = 0.0;
+  l.elevator_max_rad = 25.0 * degree;
+  l.engine_time_constant_s = 1.5;
+  l.elevator_time_constant_s = 0.05;
+  l.elevator_rate_max_radps = 40.0 * degree;
+  return l;
+}
+
+ActuatorMode actuator_mode_from_string(std::string_view name) {
+  if (name == "ideal") return ActuatorMode::ideal;
+  if (name == "limited") return ActuatorMode::limited;
+  throw InputError(fmt::format("actuators: unknown mode '{}' (ideal or limited)", name));
+}
+
+const char* to_string(ActuatorMode mode) {
+  return mode == ActuatorMode::limited ? "limited" : "ideal";
+}
+
+nlohmann::json to_json(const ActuatorLimits& l) {
+  constexpr double degree = 3.14159265358979323846 / 180.0;
+  return {{"thrust_to_weight_max", l.thrust_to_weight_max},
+          {"thrust_to_weight_min", l.thrust_to_weight_min},
+          {"elevator_max_deg", l.elevator_max_rad / degree},
+          {"engine_time_constant_s", l.engine_time_constant_s},
+          {"elevator_time_constant_s", l.elevator_time_constant_s},
+          {"elevator_rate_max_degps", l.elevator_rate_max_radps / degree}};
+}
+
+ElevatorMap::ElevatorMap(const AircraftData& a)
+    : rho_(a.air_density_kgpm3.value),
+      S_(a.wing_area_m2.value),
+      cbar_(a.mean_chord_m.value),
+      inertia_(a.pitch_inertia_kgm2.value),
+      Cm0_(a.Cm0.value),
+      Cm_alpha_(a.Cm_alpha.value),
+      Cm_q_(a.Cm_q.value),
+      Cm_alphadot_(a.Cm_alphadot.value),
+      Cm_delta_e_(a.Cm_delta_e.value) {
+  if (Cm_delta_e_ == 0.0) throw InputError("elevator map: Cm_delta_e is zero");
+}
+
+double ElevatorMap::deflection(const ScaledModel& model, const State& s,
+                               const Controls& u) const {
+  const FlightPath p = flight_path(s);
+  const double theta_dot = s[state_index::theta_dot];
+  const double gamma_dot = (lift(model, p, theta_dot, u) + u.u_x * p.sin_alpha - p.cos_gamma) / p.v;
+  const double alpha_dot = theta_dot - gamma_dot;
+  const double V = model.g * p.v;
+  const double dynamic_pressure = 0.5 * rho_ * V * V;
+  const double moment = inertia_ * u.u_m;
+  const double Cm_needed = moment / (dynamic_pressure * S_ * cbar_);
+  const double rate_terms = cbar_ / (2.0 * V) * (Cm_q_ * theta_dot + Cm_alphadot_ * alpha_dot);
+  return (Cm_needed - Cm0_ - Cm_alpha_ * p.alpha - rate_terms) / Cm_delta_e_;
+}
+
+double ElevatorMap::pitch_acceleration_for(const ScaledModel& model, const State& s, double u_x,
+                                           double delta_e) const {
+  const double at_zero = deflection(model, s, {u_x, 0.0});
+  const double slope = deflection(model, s, {u_x, 1.0}) - at_zero;
+  return (delta_e - at_zero) / slope;
+}
+
+}  // namespace ctol

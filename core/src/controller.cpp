@@ -1,0 +1,26 @@
+#include "ctol/controller.hpp"
+
+#include <fmt/format.h>
+
+#include "ctol/errors.hpp"
+
+namespace ctol {
+
+std::vector<double> Controller::initial_state(double, const State&) const {
+  return std::vector<double>(state_size(), 0.0);
+}
+
+double Controller::pitch_reference(double) const {
+  throw InputError(fmt::format("controller '{}' has no pitch reference", name()));
+}
+
+Controls Controller::controls(double t, const State& plant_state) const {
+  if (state_size() != 0) {
+    throw InputError(fmt::format(
+        "controller '{}' has a state of its own ({} entries): call evaluate() with it", name(),
+        state_size()));
+  }
+  return evaluate(t, plant_state, {}, {}).controls;
+}
+
+}  // namespace ctol

@@ -1,0 +1,111 @@
+#include "ctol/plant.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "ctol/errors.hpp"
+
+namespace ctol {
+namespace {
+
+void check_actuators(const Actuators& actuators) {
+  if (actuators.limits) validate(*actuators.limits);
+  if (actuators.mode == ActuatorMode::limited && !actuators.limits) {
+    throw InputError("plant: limited actuators need limits (thrust and elevator)");
+  }
+}
+
+}  // namespace
+
+Plant::Plant(const AircraftData& aircraft, Actuators actuators)
+    : model_(scale(aircraft)),
+      actuators_(actuators),
+      aircraft_(aircraft),
+      elevator_(ElevatorMap(aircraft)) {
+  check_actuators(actuators_);
+}
+
+Plant::Plant(const ScaledModel& model, Actuators actuators)
+    : model_(model), actuators_(actuators) {
+  check_actuators(actuators_);
+  if (actuators_.mode == ActuatorMode::limited) {
+    throw InputError(
+        "plant: limited actuators need the aircraft data (the elevator angle is not known from "
+        "the scaled model alone)");
+  }
+}
+
+std::size_t Plant::actuator_state_size() const {
+  if (actuators_.mode != ActuatorMode::limited || !actuators_.dynamics) return 0;
+  const ActuatorLimits& l = *actuators_.limits;
+  return (l.engine_time_constant_s > 0.0 ? 1 : 0) + (l.elevator_time_constant_s > 0.0 ? 1 : 0);
+}
+
+double Plant::saturated_thrust(double commanded) const {
+  const ActuatorLimits& l = *actuators_.limits;
+  return std::clamp(commanded, l.thrust_to_weight_min, l.thrust_to_weight_max);
+}
+
+double Plant::saturated_elevator(double commanded) const {
+  const double limit = actuators_.limits->elevator_max_rad;
+  return std::clamp(commanded, -limit, limit);
+}
+
+std::vector<double> Plant::initial_actuator_state(const State& s,
+                                                  const Controls& commanded) const {
+  std::vector<double> state;
+  if (actuator_state_size() == 0) return state;
+  // The actuators start where the commanded controls at t0 (within the limits) put them.
+  const ActuatorLimits& l = *actuators_.limits;
+  const double thrust = saturated_thrust(commanded.u_x);
+  if (l.engine_time_constant_s > 0.0) state.push_back(thrust);
+  if (l.elevator_time_constant_s > 0.0) {
+    state.push_back(saturated_elevator(elevator_->deflection(model_, s, {thrust, commanded.u_m})));
+  }
+  return state;
+}
+
+Controls Plant::applied_controls(const State& s, const Controls& commanded,
+                                 std::span<const double> actuator_state,
+                                 std::span<double> actuator_derivative) const {
+  if (actuators_.mode == ActuatorMode::ideal) return commanded;
+  const ActuatorLimits& l = *actuators_.limits;
+  const bool dynamic = actuators_.dynamics;
+  std::size_t next = 0;
+  Controls applied;
+  const double thrust_target = saturated_thrust(commanded.u_x);
+  if (dynamic && l.engine_time_constant_s > 0.0) {
+    applied.u_x = actuator_state[next];
+    actuator_derivative[next] = (thrust_target - applied.u_x) / l.engine_time_constant_s;
+    ++next;
+  } else {
+    applied.u_x = thrust_target;
+  }
+  // The elevator angle the commanded moment needs with the thrust that acts.
+  const double wanted = elevator_->deflection(model_, s, {applied.u_x, commanded.u_m});
+  const double elevator_target = saturated_elevator(wanted);
+  if (dynamic && l.elevator_time_constant_s > 0.0) {
+    const double angle = actuator_state[next];
+    double rate = (elevator_target - angle) / l.elevator_time_constant_s;
+    if (l.elevator_rate_max_radps > 0.0) {
+      rate = std::clamp(rate, -l.elevator_rate_max_radps, l.elevator_rate_max_radps);
+    }
+    actuator_derivative[next] = rate;
+    applied.u_m = elevator_->pitch_acceleration_for(model_, s, applied.u_x, angle);
+  } else if (elevator_target != wanted) {
+    applied.u_m = elevator_->pitch_acceleration_for(model_, s, applied.u_x, elevator_target);
+  } else {
+    applied.u_m = commanded.u_m;  // within the limit: the moment acts as commanded
+  }
+  return applied;
+}
+
+double Plant::elevator_deflection(const State& s, const Controls& u) const {
+  if (!elevator_) return std::numeric_limits<double>::quiet_NaN();
+  return elevator_->deflection(model_, s, u);
+}
+
+}  // namespace ctol
