@@ -9,38 +9,15 @@
 namespace ctol {
 
 FlightPath flight_path(const State& s) {
-  FlightPath p;
-  const double xd = s[state_index::x_dot];
-  const double zd = s[state_index::z_dot];
-  p.v = std::hypot(xd, zd);
+  const FlightPath p =
+      flight_path_of(s[state_index::x_dot], s[state_index::z_dot], s[state_index::theta]);
   if (!(p.v > 0.0) || !std::isfinite(p.v)) {
     throw TransformError(
         fmt::format("airspeed v = {} is not positive: flight-path angle undefined at state "
                     "(x, x', z, z', theta, theta') = ({})",
                     p.v, fmt::join(s.data(), s.data() + 6, ", ")));
   }
-  p.cos_gamma = xd / p.v;
-  p.sin_gamma = zd / p.v;
-  p.gamma = std::atan2(zd, xd);
-  p.alpha = s[state_index::theta] - p.gamma;
-  p.sin_alpha = std::sin(p.alpha);
-  p.cos_alpha = std::cos(p.alpha);
   return p;
-}
-
-double lift_without_controls(const ScaledModel& m, const FlightPath& p, double theta_dot) {
-  return m.a_l * p.v * p.v * (1.0 + m.c * p.alpha) - m.K1 * p.cos_gamma -
-         m.K2_over_m * p.v * theta_dot;
-}
-
-// Eq (9).
-double lift(const ScaledModel& m, const FlightPath& p, double theta_dot, const Controls& u) {
-  return lift_without_controls(m, p, theta_dot) + m.eps * u.u_m - m.K1 * u.u_x * p.sin_alpha;
-}
-
-// Eq (10), compact: D' = a_d v^2 + (K3 / v^2) L'^2.
-double drag(const ScaledModel& m, double v, double lift) {
-  return m.a_d * v * v + m.K3 / (v * v) * lift * lift;
 }
 
 double drag_expanded_eq10(const ScaledModel& m, const FlightPath& p, double theta_dot,
@@ -55,14 +32,9 @@ double drag_expanded_eq10(const ScaledModel& m, const FlightPath& p, double thet
          (m.K3 / v2) * (control * control + coupling * coupling - 2.0 * aero * coupling);
 }
 
-// Eqs (6)-(7).
 Accelerations accelerations(const ScaledModel& m, const State& s, const Controls& u) {
-  const FlightPath p = flight_path(s);
-  const double L = lift(m, p, s[state_index::theta_dot], u);
-  const double D = drag(m, p.v, L);
-  const double theta = s[state_index::theta];
-  return {-D * p.cos_gamma - L * p.sin_gamma + u.u_x * std::cos(theta),
-          -D * p.sin_gamma + L * p.cos_gamma + u.u_x * std::sin(theta) - 1.0};
+  return accelerations(m, flight_path(s), s[state_index::theta], s[state_index::theta_dot], u.u_x,
+                       u.u_m);
 }
 
 // Eqs (6)-(8).

@@ -4,6 +4,8 @@
 // printed z = -Z/g is a slip), time in seconds. So x is in s^2, x' = X'/g in s, x'' = X''/g in g.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 
 #include "ctol/aircraft.hpp"
@@ -22,37 +24,87 @@ struct Controls {
   double u_m = 0.0;
 };
 
-// Speed, flight-path angle and angle of attack of a state: v = |(x', z')|, gamma, alpha = theta -
-// gamma. Throws TransformError (with the state) when v <= 0, where gamma is undefined.
-struct FlightPath {
-  double v = 0.0;
-  double gamma = 0.0;
-  double alpha = 0.0;
-  double sin_gamma = 0.0, cos_gamma = 1.0, sin_alpha = 0.0, cos_alpha = 1.0;
+// Eqs (6)-(10) are written once, as templates on the number type: double for the simulation,
+// Dual (dual.hpp) where a controller needs exact derivatives of the model. The double versions
+// below are the same functions.
+
+// Speed, flight-path angle and angle of attack of a velocity (x', z') and pitch:
+// v = |(x', z')|, gamma, alpha = theta - gamma. v > 0 is the caller's to check.
+template <class T>
+struct FlightPathOf {
+  T v{};
+  T gamma{};
+  T alpha{};
+  T sin_gamma{}, cos_gamma{1.0}, sin_alpha{}, cos_alpha{1.0};
 };
+using FlightPath = FlightPathOf<double>;
+
+template <class T>
+FlightPathOf<T> flight_path_of(const T& x_dot, const T& z_dot, const T& theta) {
+  using std::atan2, std::cos, std::hypot, std::sin;
+  FlightPathOf<T> p;
+  p.v = hypot(x_dot, z_dot);
+  p.cos_gamma = x_dot / p.v;
+  p.sin_gamma = z_dot / p.v;
+  p.gamma = atan2(z_dot, x_dot);
+  p.alpha = theta - p.gamma;
+  p.sin_alpha = sin(p.alpha);
+  p.cos_alpha = cos(p.alpha);
+  return p;
+}
+
+// The flight path of a state. Throws TransformError (with the state) when v <= 0, where gamma
+// is undefined.
 FlightPath flight_path(const State& state);
 
 // The part of the lift (9) that does not depend on the controls:
 // a_l v^2 (1 + c alpha) - K1 cos(gamma) - (K2/m) v theta'.
-double lift_without_controls(const ScaledModel& model, const FlightPath& path, double theta_dot);
+template <class T>
+T lift_without_controls(const ScaledModel& m, const FlightPathOf<T>& p, const T& theta_dot) {
+  return m.a_l * p.v * p.v * (1.0 + m.c * p.alpha) - m.K1 * p.cos_gamma -
+         m.K2_over_m * p.v * theta_dot;
+}
 
 // Dimensionless lift L' = L/(m g), eq (9).
-double lift(const ScaledModel& model, const FlightPath& path, double theta_dot,
-            const Controls& controls);
+template <class T>
+T lift(const ScaledModel& m, const FlightPathOf<T>& p, const T& theta_dot, const T& u_x,
+       const T& u_m) {
+  return lift_without_controls(m, p, theta_dot) + m.eps * u_m - m.K1 * u_x * p.sin_alpha;
+}
+inline double lift(const ScaledModel& model, const FlightPath& path, double theta_dot,
+                   const Controls& controls) {
+  return lift(model, path, theta_dot, controls.u_x, controls.u_m);
+}
 
 // Dimensionless drag D' = D/(m g), eq (10) in its compact form D' = a_d v^2 + (K3/v^2) L'^2
 // (eq (5) scaled; tests/test_dynamics.cpp shows it equals the printed expansion).
-double drag(const ScaledModel& model, double v, double lift);
+template <class T>
+T drag(const ScaledModel& m, const T& v, const T& lift) {
+  return m.a_d * v * v + m.K3 / (v * v) * lift * lift;
+}
 
 // The printed expansion of eq (10), kept only to prove the compact form above.
 double drag_expanded_eq10(const ScaledModel& model, const FlightPath& path, double theta_dot,
                           const Controls& controls);
 
 // Accelerations (x'', z'') of eqs (6)-(7).
-struct Accelerations {
-  double x_ddot = 0.0;
-  double z_ddot = 0.0;
+template <class T>
+struct AccelerationsOf {
+  T x_ddot{};
+  T z_ddot{};
 };
+using Accelerations = AccelerationsOf<double>;
+
+// Eqs (6)-(7) on a flight path.
+template <class T>
+AccelerationsOf<T> accelerations(const ScaledModel& m, const FlightPathOf<T>& p, const T& theta,
+                                 const T& theta_dot, const T& u_x, const T& u_m) {
+  using std::cos, std::sin;
+  const T L = lift(m, p, theta_dot, u_x, u_m);
+  const T D = drag(m, p.v, L);
+  return {-D * p.cos_gamma - L * p.sin_gamma + u_x * cos(theta),
+          -D * p.sin_gamma + L * p.cos_gamma + u_x * sin(theta) - 1.0};
+}
 Accelerations accelerations(const ScaledModel& model, const State& state, const Controls& controls);
 
 // d/dt of the state, eqs (6)-(8).
