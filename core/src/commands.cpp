@@ -13,6 +13,16 @@ CommandPoint scaled(const CommandPoint& c, double g) {
   return {c.x / g, c.x_dot / g, c.x_ddot / g, c.z / g, c.z_dot / g, c.z_ddot / g};
 }
 
+CommandHigherDerivatives scaled(const CommandHigherDerivatives& c, double g) {
+  return {c.x_dddot / g, c.x_ddddot / g, c.z_dddot / g, c.z_ddddot / g};
+}
+
+CommandHigherDerivatives Command::higher_derivatives(double) const {
+  throw InputError(
+      "this command gives no third and fourth derivatives (a controller of relative degree 4 "
+      "needs them): implement Command::higher_derivatives");
+}
+
 LevelFlight::LevelFlight(double speed_mps) : speed_(speed_mps) {
   if (!(speed_mps > 0.0) || !std::isfinite(speed_mps)) {
     throw InputError(fmt::format("level flight: speed {} m/s must be positive", speed_mps));
@@ -53,6 +63,19 @@ CommandPoint NoeManeuver::at(double t) const {
     c.z = half * (1.0 - co);
     c.z_dot = half * omega * s;
     c.z_ddot = half * omega * omega * co;
+  }
+  return c;
+}
+
+// Eq (43) differentiated twice more: z_c^(3) = -(H/2) w^3 sin(w t), z_c^(4) = -(H/2) w^4 cos(w t).
+CommandHigherDerivatives NoeManeuver::higher_derivatives(double t) const {
+  const NoeParameters& p = parameters_;
+  CommandHigherDerivatives c;
+  if (t >= 0.0 && t < p.duration_s) {
+    const double omega = 2.0 * std::numbers::pi / p.duration_s;
+    const double half = 0.5 * p.height_m;
+    c.z_dddot = -half * omega * omega * omega * std::sin(omega * t);
+    c.z_ddddot = -half * omega * omega * omega * omega * std::cos(omega * t);
   }
   return c;
 }

@@ -271,7 +271,8 @@ ActuatorReport actuator_report(const SimulationResult& r, const ActuatorLimits& 
       a.seconds_elevator_rate_beyond_max += dt;
   }
   a.feasible = a.seconds_thrust_above_max == 0.0 && a.seconds_thrust_below_min == 0.0 &&
-               a.seconds_elevator_beyond_max == 0.0 && a.seconds_elevator_rate_beyond_max == 0.0;
+               a.seconds_elevator_beyond_max == 0.0;
+  a.feasible_with_rate_limit = a.feasible && a.seconds_elevator_rate_beyond_max == 0.0;
   return a;
 }
 
@@ -285,7 +286,48 @@ nlohmann::json to_json(const ActuatorReport& a) {
           {"seconds_thrust_below_min", a.seconds_thrust_below_min},
           {"seconds_elevator_beyond_max", a.seconds_elevator_beyond_max},
           {"seconds_elevator_rate_beyond_max", a.seconds_elevator_rate_beyond_max},
-          {"feasible", a.feasible}};
+          {"feasible", a.feasible},
+          {"feasible_with_rate_limit", a.feasible_with_rate_limit}};
+}
+
+RunSummary summarize(const SimulationResult& r, const Plant& plant, double fallback_pitch_rad) {
+  RunSummary summary;
+  summary.tracking = tracking_metrics(r);
+  if (std::isnan(summary.tracking.max_pitch_deviation_rad)) {
+    double worst = 0.0;
+    for (const TrajectorySample& s : r.samples) {
+      worst = std::max(worst, std::abs(s.state[state_index::theta] - fallback_pitch_rad));
+    }
+    summary.tracking.max_pitch_deviation_rad = worst;
+  }
+  if (plant.actuators().limits) summary.actuators = actuator_report(r, *plant.actuators().limits);
+  summary.failure = r.failure;
+  summary.simulated_s = r.samples.empty() ? 0.0 : r.samples.back().t;
+  return summary;
+}
+
+nlohmann::json to_json(const RunSummary& s) {
+  nlohmann::json j = {{"max_total_error_m", s.tracking.max_total_error_m},
+                      {"rms_total_error_m", s.tracking.rms_total_error_m},
+                      {"max_pitch_deviation_rad", s.tracking.max_pitch_deviation_rad},
+                      {"simulated_s", s.simulated_s}};
+  if (s.actuators) {
+    const nlohmann::json a = to_json(*s.actuators);
+    for (const char* key : {"peak_thrust_to_weight", "min_thrust_to_weight", "peak_elevator_deg",
+                            "peak_elevator_rate_degps", "feasible", "feasible_with_rate_limit"}) {
+      j[key] = a[key];
+    }
+    j["seconds_beyond_limits"] = {{"thrust_above_max", s.actuators->seconds_thrust_above_max},
+                                  {"thrust_below_min", s.actuators->seconds_thrust_below_min},
+                                  {"elevator", s.actuators->seconds_elevator_beyond_max},
+                                  {"elevator_rate", s.actuators->seconds_elevator_rate_beyond_max}};
+  }
+  j["diverged_at_s"] = s.failure ? nlohmann::json(s.failure->time_s) : nlohmann::json(nullptr);
+  j["divergence_reason"] =
+      s.failure ? nlohmann::json(s.failure->message) : nlohmann::json(nullptr);
+  j["failure_kind"] =
+      s.failure ? nlohmann::json(to_string(s.failure->kind)) : nlohmann::json("ok");
+  return j;
 }
 
 CsvTable trajectory_table(const SimulationResult& r) {

@@ -17,6 +17,14 @@ struct CommandPoint {
 // The same in the paper's scaled units: x_c = X_c/g, z_c = Z_c/g (derivatives likewise).
 CommandPoint scaled(const CommandPoint& si, double g);
 
+// Third and fourth derivatives of a command (SI), for controllers of relative degree 4 (the
+// eps = 0 design of refs 3, 5, 17). Right-continuous at breakpoints, like CommandPoint.
+struct CommandHigherDerivatives {
+  double x_dddot = 0.0, x_ddddot = 0.0;
+  double z_dddot = 0.0, z_ddddot = 0.0;
+};
+CommandHigherDerivatives scaled(const CommandHigherDerivatives& si, double g);
+
 class Command {
  public:
   virtual ~Command() = default;
@@ -25,6 +33,9 @@ class Command {
   // Instants where a second derivative jumps: integrators stop and restart there.
   virtual std::vector<double> breakpoints() const = 0;
   virtual nlohmann::json describe() const = 0;
+  // Third and fourth derivatives at t. The default throws InputError: a command need not
+  // provide them unless a controller of relative degree 4 tracks it.
+  virtual CommandHigherDerivatives higher_derivatives(double t) const;
 };
 
 // Straight and level at constant speed: x_c = V t, z_c = 0.
@@ -34,6 +45,7 @@ class LevelFlight final : public Command {
   CommandPoint at(double t) const override;
   std::vector<double> breakpoints() const override { return {}; }
   nlohmann::json describe() const override;
+  CommandHigherDerivatives higher_derivatives(double) const override { return {}; }
 
  private:
   double speed_;
@@ -56,6 +68,7 @@ class NoeManeuver final : public Command {
   CommandPoint at(double t) const override;
   std::vector<double> breakpoints() const override;
   nlohmann::json describe() const override;
+  CommandHigherDerivatives higher_derivatives(double t) const override;
   const NoeParameters& parameters() const { return parameters_; }
 
  private:

@@ -101,10 +101,30 @@ struct ActuatorReport {
   double seconds_thrust_below_min = 0.0;
   double seconds_elevator_beyond_max = 0.0;
   double seconds_elevator_rate_beyond_max = 0.0;  // only when the limits have a rate limit
-  bool feasible = true;  // no limit touched
+  // No thrust or deflection limit touched. The rate limit is kept apart: a command whose z_c''
+  // jumps (the NOE at its ends) asks for a jump of the elevator, i.e. an unbounded rate, from
+  // every method; that says something of the command, not of the method.
+  bool feasible = true;
+  bool feasible_with_rate_limit = true;  // and no sampled rate beyond the rate limit either
 };
 ActuatorReport actuator_report(const SimulationResult& result, const ActuatorLimits& limits);
 nlohmann::json to_json(const ActuatorReport& report);
+
+// What a study reports of one run: its tracking metrics, what the actuators did, and whether and
+// how it ended early. The pitch deviation is measured from the controller's theta* where it has
+// one, else from `fallback_pitch_rad` (e.g. the level trim).
+struct RunSummary {
+  TrackingMetrics tracking;
+  std::optional<ActuatorReport> actuators;  // when the plant has limits
+  std::optional<SimulationFailureReport> failure;
+  double simulated_s = 0.0;  // the time the run reached
+};
+RunSummary summarize(const SimulationResult& result, const Plant& plant,
+                     double fallback_pitch_rad);
+// max_total_error_m, rms_total_error_m, max_pitch_deviation_rad, peak_thrust_to_weight,
+// min_thrust_to_weight, peak_elevator_deg, feasible, diverged_at_s (null when the run stayed
+// bounded), divergence_reason (null likewise), failure_kind.
+nlohmann::json to_json(const RunSummary& summary);
 
 // Time, positions, commands, errors, total error, pitch, u_x = T/(mg) (thrust over weight), u_m,
 // the demand (v_x, v_z) in g, then the elevator angle and the commanded controls; SI, with the

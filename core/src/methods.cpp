@@ -1,0 +1,97 @@
+#include "ctol/methods.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "ctol/approximate_minimum_phase.hpp"
+#include "ctol/errors.hpp"
+
+namespace ctol {
+
+Method method_from_string(std::string_view name) {
+  for (const Method m : all_methods()) {
+    if (name == to_string(m)) return m;
+  }
+  throw InputError(fmt::format(
+      "unknown method '{}' (naive_inversion, approximate_minimum_phase, feedback_only, "
+      "feedforward_feedback)",
+      name));
+}
+
+const char* to_string(Method method) {
+  switch (method) {
+    case Method::naive_inversion:
+      return "naive_inversion";
+    case Method::approximate_minimum_phase:
+      return "approximate_minimum_phase";
+    case Method::feedback_only:
+      return "feedback_only";
+    case Method::feedforward_feedback:
+      break;
+  }
+  return "feedforward_feedback";
+}
+
+std::vector<Method> all_methods() {
+  return {Method::naive_inversion, Method::approximate_minimum_phase, Method::feedback_only,
+          Method::feedforward_feedback};
+}
+
+FeedbackGains naive_inversion_gains() {
+  // (s + 2)(s + 4) on e_x (eps1 = 1, beta1 = 6, beta2 = 8, as the paper's Fig 6 x loop) and the
+  // same on e_z (v_z = z_c'' - 8 e_z - 6 e_z'), nothing on theta.
+  return {6.0, 8.0, 1.0, Eigen::Vector4d(8.0, 6.0, 0.0, 0.0)};
+}
+
+std::shared_ptr<const BoundedPitchReference> feedforward_reference(
+    const ScaledModel& design_model, std::shared_ptr<const Command> command, double airspeed_mps,
+    const InversionOptions& options) {
+  const InternalDynamics dynamics(design_model, std::move(command), airspeed_mps);
+  return std::make_shared<const BoundedPitchReference>(invert_picard(dynamics, options));
+}
+
+std::unique_ptr<Controller> make_feedforward_controller(
+    const ScaledModel& design_model, std::shared_ptr<const Command> command,
+    std::shared_ptr<const BoundedPitchReference> feedforward,
+    const std::optional<FeedbackGains>& gains) {
+  return std::make_unique<TrackingController>(
+      design_model, std::move(command), gains.value_or(printed_gains_with_feedforward()),
+      std::move(feedforward), to_string(Method::feedforward_feedback));
+}
+
+std::unique_ptr<Controller> make_controller(Method method, const ScaledModel& design_model,
+                                            std::shared_ptr<const Command> command,
+                                            const MethodSettings& settings) {
+  const double v = settings.airspeed_mps;
+  auto trim_reference = [&] {
+    return std::make_shared<const ConstantPitchReference>(trim_level_flight(design_model, v).theta);
+  };
+  switch (method) {
+    case Method::naive_inversion:
+      return std::make_unique<TrackingController>(
+          design_model, std::move(command), settings.gains.value_or(naive_inversion_gains()),
+          trim_reference(), to_string(method));
+    case Method::feedback_only:
+      return std::make_unique<TrackingController>(
+          design_model, std::move(command),
+          settings.gains.value_or(printed_gains_feedback_only()), trim_reference(),
+          to_string(method));
+    case Method::approximate_minimum_phase: {
+      const double thrust =
+          std::isnan(settings.initial_thrust)
+              ? level_trim_without_coupling(minimum_phase_approximation(design_model), v)
+                    .controls.u_x
+              : settings.initial_thrust;
+      return std::make_unique<ApproximateMinimumPhaseController>(design_model, std::move(command),
+                                                                 settings.lambda, thrust);
+    }
+    case Method::feedforward_feedback:
+      break;
+  }
+  auto feedforward = feedforward_reference(design_model, command, v, settings.inversion);
+  return make_feedforward_controller(design_model, std::move(command), std::move(feedforward),
+                                     settings.gains);
+}
+
+}  // namespace ctol

@@ -1,0 +1,350 @@
+// `make compare`: the comparison the paper only argues. Four methods (naive inversion, the
+// approximate minimum-phase design with eps = 0, the paper's feedback-only and its feedforward +
+// feedback controllers) on two NOE manoeuvres, with ideal and with limited actuators; a sweep
+// of the eps = 0 design's gain. Writes metrics.json, one error-curve CSV per manoeuvre and
+// actuator mode, lambda_sweep.csv and table.md (the README's table).
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "ctol/errors.hpp"
+#include "ctol/methods.hpp"
+#include "ctol/results_io.hpp"
+#include "ctol/simulation.hpp"
+#include "experiment_common.hpp"
+
+namespace {
+
+using namespace ctol;
+using nlohmann::json;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct Manoeuvre {
+  std::string name;
+  NoeParameters parameters;
+};
+
+const std::vector<Manoeuvre>& manoeuvres() {
+  static const std::vector<Manoeuvre> list = {
+      {"noe_250m_120s", {.speed_mps = 130.0, .height_m = 250.0, .duration_s = 120.0}},
+      {"noe_500m_60s", {.speed_mps = 130.0, .height_m = 500.0, .duration_s = 60.0}}};
+  return list;
+}
+
+struct Settings {
+  std::vector<Method> methods;
+  std::vector<double> lambdas;
+  bool smoke = false;
+};
+
+// What one manoeuvre's runs share: the command, the start, and the feedforward (computed once).
+struct Scenario {
+  Manoeuvre manoeuvre;
+  std::shared_ptr<const Command> command;
+  std::shared_ptr<const BoundedPitchReference> feedforward;  // null when the inversion failed
+  std::string inversion_error;
+  State start;             // the plant's level trim at the manoeuvre's speed: the paper's start
+  double trim_theta = 0.0;  // of the plant: the pitch deviation of methods without a theta*
+  double trim_thrust = 0.0;
+  double horizon_s = 0.0;
+};
+
+Scenario make_scenario(const ScaledModel& design, const ScaledModel& plant,
+                       const Manoeuvre& manoeuvre, bool smoke) {
+  Scenario s;
+  s.manoeuvre = manoeuvre;
+  s.command = std::make_shared<const NoeManeuver>(manoeuvre.parameters);
+  const TrimPoint trim = trim_level_flight(plant, manoeuvre.parameters.speed_mps);
+  s.start = trim.state;
+  s.trim_theta = trim.theta;
+  s.trim_thrust = trim.controls.u_x;
+  s.horizon_s = smoke ? 2.0 : manoeuvre.parameters.duration_s;
+  try {
+    s.feedforward = feedforward_reference(design, s.command, manoeuvre.parameters.speed_mps);
+  } catch (const InversionError& e) {
+    s.inversion_error = e.what();  // the method's result on this manoeuvre, reported as such
+  }
+  return s;
+}
+
+std::unique_ptr<Controller> controller_for(Method method, const ScaledModel& design,
+                                           const Scenario& s, double lambda) {
+  if (method == Method::feedforward_feedback) {
+    if (!s.feedforward) throw InversionError(s.inversion_error);
+    return make_feedforward_controller(design, s.command, s.feedforward);
+  }
+  MethodSettings settings;
+  settings.airspeed_mps = s.manoeuvre.parameters.speed_mps;
+  settings.lambda = lambda;
+  settings.initial_thrust = s.trim_thrust;  // u_x at the plant's trim, u_x' = 0
+  return make_controller(method, design, s.command, settings);
+}
+
+// One run. A method that breaks down ends its run with the reason: that is its result, not an
+// error of the program.
+struct CaseRun {
+  RunSummary summary;
+  SimulationResult result;
+};
+
+CaseRun run_case(const Plant& plant, const Controller& controller, const State& start,
+                 const Scenario& s) {
+  SimulationOptions options;
+  options.duration_s = s.horizon_s;
+  options.stop_at_failure = true;
+  CaseRun run;
+  run.result = simulate_closed_loop(plant, controller, start, options);
+  run.summary = summarize(run.result, plant, s.trim_theta);
+  return run;
+}
+
+// The eps = 0 design's error against lambda on the ideal plant; `best` is the bounded lambda
+// with the smallest error (NaN when none stays bounded).
+json lambda_sweep(const Plant& ideal, const ScaledModel& design, const Scenario& s,
+                  const Settings& settings, double& best) {
+  json sweep = json::array();
+  double smallest = std::numeric_limits<double>::infinity();
+  best = kNaN;
+  for (const double lambda : settings.lambdas) {
+    const auto controller = controller_for(Method::approximate_minimum_phase, design, s, lambda);
+    const CaseRun run = run_case(ideal, *controller, s.start, s);
+    const json entry = to_json(run.summary);
+    sweep.push_back({{"lambda", lambda},
+                     {"max_total_error_m", entry["max_total_error_m"]},
+                     {"diverged_at_s", entry["diverged_at_s"]},
+                     {"divergence_reason", entry["divergence_reason"]}});
+    fmt::print(stderr, "  {} lambda {:>4}: {}\n", s.manoeuvre.name, lambda,
+               run.summary.failure ? "diverged at " + fmt::format("{:.2f} s", run.summary.failure->time_s)
+                                   : fmt::format("{:.4g} m", run.summary.tracking.max_total_error_m));
+    if (!run.summary.failure && run.summary.tracking.max_total_error_m < smallest) {
+      smallest = run.summary.tracking.max_total_error_m;
+      best = lambda;
+    }
+  }
+  return sweep;
+}
+
+// The total error of each run on the output grid; NaN after a run ended.
+class ErrorCurves {
+ public:
+  void add(const std::string& name, const SimulationResult& r) {
+    names_.push_back(name);
+    std::vector<double> column;
+    for (const TrajectorySample& s : r.samples) {
+      if (times_.size() < r.samples.size() && names_.size() == 1) times_.push_back(s.t);
+      column.push_back(std::hypot(error_x_m(s, r.g), error_z_m(s, r.g)));
+    }
+    columns_.push_back(std::move(column));
+  }
+  void set_times(std::vector<double> times) { times_ = std::move(times); }
+  CsvTable table() const {
+    std::vector<std::string> header{"t_s"};
+    for (const std::string& n : names_) header.push_back(n + "_total_error_m");
+    CsvTable table(header);
+    for (std::size_t i = 0; i < times_.size(); ++i) {
+      std::vector<double> row{times_[i]};
+      for (const auto& c : columns_) row.push_back(i < c.size() ? c[i] : kNaN);
+      table.add_row(row);
+    }
+    return table;
+  }
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<std::vector<double>> columns_;
+  std::vector<double> times_;
+};
+
+std::vector<double> output_grid(double horizon_s) {
+  std::vector<double> t;
+  const SimulationOptions defaults;
+  const auto n = static_cast<std::size_t>(std::llround(horizon_s / defaults.output_step_s));
+  for (std::size_t i = 0; i <= n; ++i) t.push_back(static_cast<double>(i) * defaults.output_step_s);
+  return t;
+}
+
+struct Plants {
+  Plant ideal, limited;
+};
+
+// Every method, and the paper's method from its exact start, on one manoeuvre and plant.
+void run_methods(const Plant& plant, const std::string& actuators, const ScaledModel& design,
+                 const Scenario& s, const Settings& settings, double best_lambda, json& document,
+                 std::vector<std::pair<std::string, CsvTable>>& tables) {
+  ErrorCurves curves;
+  curves.set_times(output_grid(s.horizon_s));
+  for (const Method method : settings.methods) {
+    const std::string name = to_string(method);
+    json entry;
+    const bool sweepable = method == Method::approximate_minimum_phase;
+    if (sweepable && std::isnan(best_lambda)) {
+      entry = {{"error", "no lambda of the sweep stays bounded"}};
+    } else {
+      try {
+        const auto controller = controller_for(method, design, s, sweepable ? best_lambda : 0.0);
+        const CaseRun run = run_case(plant, *controller, s.start, s);
+        entry = to_json(run.summary);
+        curves.add(name, run.result);
+      } catch (const InversionError& e) {
+        entry = {{"error", e.what()}, {"failure_kind", "inversion_failed"}};
+      }
+    }
+    if (sweepable) entry["lambda"] = std::isnan(best_lambda) ? json(nullptr) : json(best_lambda);
+    document["methods"][name][s.manoeuvre.name][actuators] = entry;
+  }
+  if (s.feedforward) {
+    // What the paper's method can do at best: from (0, 0, 0, eta_s(0)), result 1.
+    State exact = s.start;
+    const PitchReferencePoint eta = s.feedforward->at(0.0);
+    exact[state_index::theta] = eta.theta;
+    exact[state_index::theta_dot] = eta.theta_dot;
+    const auto controller = make_feedforward_controller(design, s.command, s.feedforward);
+    const CaseRun run = run_case(plant, *controller, exact, s);
+    document["methods"]["feedforward_feedback_exact_start"][s.manoeuvre.name][actuators] =
+        to_json(run.summary);
+    curves.add("feedforward_feedback_exact_start", run.result);
+  }
+  tables.emplace_back(fmt::format("errors_{}_{}.csv", s.manoeuvre.name, actuators),
+                      curves.table());
+}
+
+std::string format_number(const json& value, const char* format) {
+  if (value.is_null()) return "-";
+  if (value.is_boolean()) return value.get<bool>() ? "yes" : "no";
+  return fmt::format(fmt::runtime(format), value.get<double>());
+}
+
+// The README's table: one row per method and manoeuvre.
+std::string markdown_table(const json& document) {
+  std::ostringstream out;
+  out << "| method | manoeuvre | max error, ideal (m) | diverged at (s) | peak T/W | min T/W | "
+         "peak elevator (deg) | feasible | max error, limited (m) | diverged at, limited (s) |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [method, per_manoeuvre] : document["methods"].items()) {
+    for (const auto& [manoeuvre, modes] : per_manoeuvre.items()) {
+      const json& ideal = modes["ideal"];
+      const json& limited = modes.contains("limited") ? modes["limited"] : json::object();
+      auto get = [](const json& e, const char* key) {
+        return e.contains(key) ? e[key] : json(nullptr);
+      };
+      std::string label = method;
+      if (ideal.contains("lambda") && !ideal["lambda"].is_null()) {
+        label += fmt::format(" (lambda {})", ideal["lambda"].get<double>());
+      }
+      out << "| " << label << " | " << manoeuvre << " | "
+          << format_number(get(ideal, "max_total_error_m"), "{:.4g}") << " | "
+          << format_number(get(ideal, "diverged_at_s"), "{:.2f}") << " | "
+          << format_number(get(ideal, "peak_thrust_to_weight"), "{:.3g}") << " | "
+          << format_number(get(ideal, "min_thrust_to_weight"), "{:.3g}") << " | "
+          << format_number(get(ideal, "peak_elevator_deg"), "{:.3g}") << " | "
+          << format_number(get(ideal, "feasible"), "") << " | "
+          << format_number(get(limited, "max_total_error_m"), "{:.4g}") << " | "
+          << format_number(get(limited, "diverged_at_s"), "{:.2f}") << " |\n";
+    }
+  }
+  return out.str();
+}
+
+Settings parse_settings(const std::string& methods, const std::vector<double>& lambdas,
+                        bool smoke) {
+  Settings settings;
+  std::stringstream list(methods);
+  for (std::string name; std::getline(list, name, ',');) {
+    settings.methods.push_back(method_from_string(name));
+  }
+  if (settings.methods.empty()) throw InputError("compare: --methods is empty");
+  settings.lambdas = smoke ? std::vector<double>{1.0, 2.0} : lambdas;
+  for (const double l : settings.lambdas) {
+    if (!(l > 0.0) || !std::isfinite(l)) {
+      throw InputError(fmt::format("compare: --lambdas: {} is not a positive number", l));
+    }
+  }
+  settings.smoke = smoke;
+  return settings;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Method comparison: naive inversion, eps = 0 design, feedback only, feedforward",
+               "compare"};
+  experiments::CommonOptions options;
+  experiments::add_common_options(app, options, "compare");
+  std::string plant_file;
+  app.add_option("--plant", plant_file,
+                 "aircraft file of the true plant (default: the design aircraft itself)");
+  std::string methods = "naive_inversion,approximate_minimum_phase,feedback_only,feedforward_feedback";
+  app.add_option("--methods", methods, "comma-separated methods")->capture_default_str();
+  std::vector<double> lambdas = {0.5, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16};
+  app.add_option("--lambdas", lambdas, "error poles of the eps = 0 design, 1/s")
+      ->capture_default_str();
+  ActuatorLimits limits = dc8_actuator_limits();
+  double elevator_max_deg = limits.elevator_max_rad * 180.0 / 3.14159265358979323846;
+  app.add_option("--thrust-to-weight-max", limits.thrust_to_weight_max, "thrust limit, T/W")
+      ->capture_default_str();
+  app.add_option("--thrust-to-weight-min", limits.thrust_to_weight_min, "idle thrust, T/W")
+      ->capture_default_str();
+  app.add_option("--elevator-max-deg", elevator_max_deg, "elevator travel, deg")
+      ->capture_default_str();
+  return experiments::run_experiment(argc, argv, app, [&] {
+    const Settings settings = parse_settings(methods, lambdas, options.smoke);
+    limits.elevator_max_rad = elevator_max_deg * 3.14159265358979323846 / 180.0;
+    validate(limits);
+    const AircraftData aircraft = experiments::load_aircraft(options);
+    const AircraftData plant_aircraft =
+        plant_file.empty() ? aircraft : read_aircraft_file(plant_file);
+    const ScaledModel design = scale(aircraft);
+    const Plants plants{Plant(plant_aircraft, {ActuatorMode::ideal, limits, false}),
+                        Plant(plant_aircraft, {ActuatorMode::limited, limits, false})};
+
+    json document;
+    document["actuators"] = {{"thrust_to_weight_max", limits.thrust_to_weight_max},
+                             {"thrust_to_weight_min", limits.thrust_to_weight_min},
+                             {"elevator_max_deg", elevator_max_deg}};
+    document["design_model"] = to_json(design);
+    document["plant_model"] = to_json(plants.ideal.model());
+    std::vector<std::pair<std::string, CsvTable>> tables;
+    std::vector<std::string> sweep_columns{"lambda"};
+    for (const Manoeuvre& m : manoeuvres()) {
+      sweep_columns.push_back(m.name + "_max_total_error_m");  // NaN when it diverged
+      sweep_columns.push_back(m.name + "_diverged_at_s");      // NaN when it stayed bounded
+    }
+    std::vector<std::vector<double>> sweep_rows(settings.lambdas.size());
+    for (std::size_t i = 0; i < settings.lambdas.size(); ++i) sweep_rows[i] = {settings.lambdas[i]};
+    for (std::size_t index = 0; index < manoeuvres().size(); ++index) {
+      const Scenario s =
+          make_scenario(design, plants.ideal.model(), manoeuvres()[index], options.smoke);
+      document["manoeuvres"][s.manoeuvre.name] = s.command->describe();
+      double best_lambda = kNaN;
+      json sweep = json::array();
+      if (std::find(settings.methods.begin(), settings.methods.end(),
+                    Method::approximate_minimum_phase) != settings.methods.end()) {
+        sweep = lambda_sweep(plants.ideal, design, s, settings, best_lambda);
+      }
+      document["sweeps"]["approximate_minimum_phase"][s.manoeuvre.name] = sweep;
+      for (std::size_t i = 0; i < sweep.size(); ++i) {
+        const bool diverged = !sweep[i]["diverged_at_s"].is_null();
+        sweep_rows[i].push_back(diverged ? kNaN : sweep[i]["max_total_error_m"].get<double>());
+        sweep_rows[i].push_back(diverged ? sweep[i]["diverged_at_s"].get<double>() : kNaN);
+      }
+      run_methods(plants.ideal, "ideal", design, s, settings, best_lambda, document, tables);
+      run_methods(plants.limited, "limited", design, s, settings, best_lambda, document, tables);
+    }
+    const std::string table = markdown_table(document);
+    for (const auto& [name, csv] : tables) csv.write(options.out / name);
+    CsvTable sweep_table(sweep_columns);
+    for (const auto& row : sweep_rows) {
+      if (row.size() == sweep_columns.size()) sweep_table.add_row(row);
+    }
+    sweep_table.write(options.out / "lambda_sweep.csv");
+    write_file_atomically(options.out / "table.md", table);
+    write_json(options.out / "metrics.json", document);
+    fmt::print("compare: {} methods x {} manoeuvres x (ideal, limited)\n{}", settings.methods.size(),
+               manoeuvres().size(), table);
+    fmt::print("  wrote {}\n", options.out.string());
+  });
+}
