@@ -13,17 +13,20 @@
 //   A_c' P + P A_c = -(Q + K' R K): then Q^ = Q + K' R K, which for the LQR K is the same matrix,
 //   since K' R K = P B R^-1 R R^-1 B' P.
 // - The ultimate bound prints as "b > lambda_max rho beta / (2 lambda_min)" with beta undefined.
-//   Derivation (the comparison lemma of the paper's refs 19-21, Khalil's perturbed systems), with
-//   lmin, lmax the extreme eigenvalues of P and ||g^(z^)|| <= gamma ||z^|| + delta on ||z^|| < r:
-//     V = z^' P z^:  V' = -z^' Q^ z^ + 2 z^' P g^ <= -lmin(Q^) |z|^2 + 2 lmax |z| (gamma |z| +
-//     delta) W = sqrt(V), lmin |z|^2 <= V <= lmax |z|^2: W' <= -(1/2)(lmin(Q^)/lmax - 2 gamma
-//     lmax/lmin) W + (lmax/sqrt(lmin)) delta
+//   Derivation by the comparison method (the paper cites its own refs 19-21; the constants are
+//   those of Khalil's lemma, Nonlinear Systems, ch. 9, for perturbations bounded by
+//   gamma(t) |x| + delta(t)), with lmin, lmax the extreme eigenvalues of P and
+//   ||g^(z^)|| <= gamma ||z^|| + delta on ||z^|| < r:
+//     V = z^' P z^:   V' = -z^' Q^ z^ + 2 z^' P g^
+//                        <= -lmin(Q^) |z|^2 + 2 lmax |z| (gamma |z| + delta);
+//     W = sqrt(V), with lmin |z|^2 <= V <= lmax |z|^2:
+//     W' <= -(1/2) (lmin(Q^)/lmax - 2 gamma lmax/lmin) W + (lmax/sqrt(lmin)) delta
 //         = -(alpha + (k - gamma) lmax/lmin) W + (lmax/sqrt(lmin)) delta,
-//     alpha = (1/2)(lmin(Q^)/lmax - 2 k lmax/lmin), positive exactly when
+//     alpha = (1/2) (lmin(Q^)/lmax - 2 k lmax/lmin), positive exactly when
 //     k < k_max = lmin lmin(Q^) / (2 lmax^2). With int_s^t (gamma - k) <= c for all t >= s >= 0
 //     the transition factor is at most rho e^{-alpha (t - s)}, rho = exp(lmax c / lmin), so
-//     |z(t)| <= sqrt(lmax/lmin) rho e^{-alpha t} |z(0)| + b,  b = rho lmax sup delta / (alpha
-//     lmin),
+//     |z(t)| <= sqrt(lmax/lmin) rho e^{-alpha t} |z(0)| + b,
+//     b = rho lmax sup delta / (alpha lmin),
 //   which is the paper's expression with beta = 2 sup delta / alpha. The bound is only valid
 //   while z^ stays in the ball, which it does from small enough initial states when b < r:
 //   that is the printed condition sup delta < lmin alpha r / (lmax rho). |e_z| <= |z^| <= b
@@ -222,7 +225,7 @@ struct TheoremReport {
 
 // Assumption 1 for `gains` on nominal_system(model, airspeed), then (if it holds) Assumption 2
 // and the bound along `command` with x on its command. Throws InputError for bad options or a
-// command that is not level after T, DesignError, TransformError (with t, z^, r).
+// command that is not level after T, DesignError, TransformError (with t and z^).
 TheoremReport evaluate_theorem(const ScaledModel& model, const FeedbackGains& gains,
                                std::shared_ptr<const Command> command, double airspeed_mps,
                                const LqrWeights& weights, const TheoremOptions& options);
