@@ -9,7 +9,7 @@ FIGURES    := $(BUILD)/figures
 GNUPLOT    := gnuplot -e "results='$(RESULTS)'; figures='$(FIGURES)'"
 
 .PHONY: all deps configure build test test-sanitize figures check bench clean \
-        model gains fig2 fig3 fig5 fig6 fig7 format
+        model gains fig2 fig3 fig5 fig6 fig7 compare format
 
 all: build
 
@@ -62,6 +62,12 @@ fig6: build
 fig7: build
 	$(BUILD)/fig6
 	$(GNUPLOT) paper_figures/fig7.gp
+
+# The method comparison (README: Method comparison): data, figure, and the README's table.
+compare: build
+	$(BUILD)/compare
+	$(GNUPLOT) paper_figures/compare.gp
+	@scripts/update-readme-table.sh compare $(RESULTS)/compare/table.md
 
 FIGURE_PROGRAMS := $(filter $(patsubst paper_figures/%.gp,%,$(wildcard paper_figures/fig*.gp)),fig2 fig5 fig6)
 

@@ -13,6 +13,7 @@
 #include "ctol/errors.hpp"
 #include "ctol/methods.hpp"
 #include "ctol/results_io.hpp"
+#include "ctol/robust_stability.hpp"
 #include "ctol/simulation.hpp"
 #include "experiment_common.hpp"
 
@@ -249,6 +250,91 @@ std::string markdown_table(const json& document) {
   return out.str();
 }
 
+// Max |e_z| of the feedback-only run on the ideal design model (x on its command from trim, as
+// the theorem assumes) at NOE height `height_m`, 120 s.
+double feedback_only_max_ez(const ScaledModel& design, const FeedbackGains& gains,
+                            NoeParameters noe) {
+  const auto command = std::make_shared<const NoeManeuver>(noe);
+  MethodSettings settings;
+  settings.gains = gains;
+  const auto controller = make_controller(Method::feedback_only, design, command, settings);
+  const SimulationResult r = simulate_closed_loop(
+      Plant(design), *controller, trim_level_flight(design, noe.speed_mps).state);
+  return tracking_metrics(r).max_abs_ez_m;
+}
+
+// Section 4 of the issue: the paper's theorem for one gain set, with its bound beside what a
+// run measures. At the largest admissible height the error is far below the integrator's
+// noise, so it is measured at 1 m and 1 mm, checked to be linear in H, and scaled.
+json theorem_entry(const ScaledModel& design, const FeedbackGains& gains, const Scenario& paper,
+                   double measured_max_error_m) {
+  const double speed = paper.manoeuvre.parameters.speed_mps;
+  const TheoremOptions options;
+  const TheoremReport report =
+      evaluate_theorem(design, gains, paper.command, speed, LqrWeights{}, options);
+  json entry = to_json(report);
+  entry["manoeuvre"] = paper.manoeuvre.name;
+  entry["measured_max_total_error_m"] = measured_max_error_m;
+  entry["gains"] = to_json(gains);
+  const HeightSearch search = largest_height_satisfying_assumption2(
+      design, gains, paper.manoeuvre.parameters, speed, LqrWeights{}, options);
+  json height = to_json(search);
+  height.erase("report");
+  if (search.height_m && search.report && search.report->ultimate_bound_m) {
+    NoeParameters noe = paper.manoeuvre.parameters;
+    noe.height_m = 1.0;
+    const double per_metre = feedback_only_max_ez(design, gains, noe);
+    noe.height_m = 1e-3;
+    const double per_millimetre = feedback_only_max_ez(design, gains, noe) * 1e3;
+    const double measured = per_metre * *search.height_m;
+    height["ultimate_bound_m"] = *search.report->ultimate_bound_m;
+    height["measured_max_abs_ez_m"] = measured;
+    height["linearity_1m_vs_1mm"] = per_millimetre / per_metre;
+    height["conservatism_factor"] = *search.report->ultimate_bound_m / measured;
+  }
+  entry["largest_admissible_height"] = height;
+  return entry;
+}
+
+// Which inequality of Assumption 2 fails at the best k, in a few words.
+std::string failure_summary(const json& entry) {
+  const json& best = entry["best_k"];
+  if (!best["log10_delta_excess"].is_null() && best["alpha"].get<double>() > 0.0) {
+    return fmt::format("fails: sup delta is 10^{:.0f} times the admissible",
+                       best["log10_delta_excess"].get<double>());
+  }
+  return "fails: gamma level >= k_max (alpha <= 0)";
+}
+
+std::string theorem_table(const json& theorem) {
+  std::ostringstream out;
+  out << "| gains | A_c eigenvalues (real parts) | lmin(P) | lmax(P) | lmin(Q^) | k_max | r | "
+         "gamma level | sup delta | Assumption 2 at 250 m | largest H (m) | bound b at H (m) | "
+         "measured at H (m) | factor |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [name, e] : theorem.items()) {
+    const json& c = e["certificate"];
+    std::string poles;
+    for (const json& p : c["eigenvalues_re_im"]) {
+      poles += (poles.empty() ? "" : ", ") + fmt::format("{:.3g}", p[0].get<double>());
+    }
+    const json& h = e["largest_admissible_height"];
+    auto value = [](const json& x) {
+      return x.is_null() ? std::string("-") : fmt::format("{:.3g}", x.get<double>());
+    };
+    out << "| " << name << " | " << poles << " | " << value(c["lambda_min_P"]) << " | "
+        << value(c["lambda_max_P"]) << " | " << value(c["lambda_min_Q_hat"]) << " | "
+        << value(c["k_max"]) << " | " << value(e["r"]) << " | " << value(e["gamma_level"])
+        << " | " << value(e["sup_delta"]) << " | "
+        << (e["assumption2"].get<bool>() ? std::string("holds") : failure_summary(e))
+        << " | " << value(h["height_m"]) << " | "
+        << value(h.value("ultimate_bound_m", json(nullptr))) << " | "
+        << value(h.value("measured_max_abs_ez_m", json(nullptr))) << " | "
+        << value(h.value("conservatism_factor", json(nullptr))) << " |\n";
+  }
+  return out.str();
+}
+
 Settings parse_settings(const std::string& methods, const std::vector<double>& lambdas,
                         bool smoke) {
   Settings settings;
@@ -334,7 +420,20 @@ int main(int argc, char** argv) {
       run_methods(plants.ideal, "ideal", design, s, settings, best_lambda, document, tables);
       run_methods(plants.limited, "limited", design, s, settings, best_lambda, document, tables);
     }
-    const std::string table = markdown_table(document);
+    if (!options.smoke) {
+      const Scenario paper = make_scenario(design, plants.ideal.model(), manoeuvres()[0], false);
+      const json& measured = document["methods"]["feedback_only"][paper.manoeuvre.name]["ideal"];
+      FeedbackGains lqr = printed_gains_feedback_only();
+      lqr.k = lqr_k(nominal_system(design, paper.manoeuvre.parameters.speed_mps));
+      for (const auto& [name, gains] :
+           {std::pair{"printed", printed_gains_feedback_only()}, std::pair{"lqr", lqr}}) {
+        fmt::print(stderr, "  theorem: {} gains\n", name);
+        document["theorem"][name] = theorem_entry(
+            design, gains, paper, measured.value("max_total_error_m", kNaN));
+      }
+    }
+    std::string table = markdown_table(document);
+    if (document.contains("theorem")) table += "\n" + theorem_table(document["theorem"]);
     for (const auto& [name, csv] : tables) csv.write(options.out / name);
     CsvTable sweep_table(sweep_columns);
     for (const auto& row : sweep_rows) {

@@ -97,4 +97,8 @@ nlohmann::json read_json(const std::filesystem::path& path) {
   }
 }
 
+nlohmann::json number_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
+
 }  // namespace ctol

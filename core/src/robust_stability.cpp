@@ -1,5 +1,7 @@
 #include "ctol/robust_stability.hpp"
 
+#include "ctol/results_io.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -658,8 +660,8 @@ nlohmann::json to_json(const Assumption2Check& a) {
           {"alpha", a.alpha},
           {"ln_rho", a.log_rho},
           {"sup_delta", a.sup_delta},
-          {"log10_delta_admissible", a.log_delta_admissible / std::numbers::ln10},
-          {"log10_delta_excess", a.log10_delta_excess},
+          {"log10_delta_admissible", number_or_null(a.log_delta_admissible / std::numbers::ln10)},
+          {"log10_delta_excess", number_or_null(a.log10_delta_excess)},
           {"holds", a.holds},
           {"failed_condition", a.failed_condition},
           {"ultimate_bound_scaled", optional_json(a.ultimate_bound)}};

@@ -207,15 +207,6 @@ TrackingMetrics tracking_metrics(const SimulationResult& r) {
   return m;
 }
 
-namespace {
-
-// JSON has no NaN: a quantity that is not known is null.
-nlohmann::json number_or_null(double x) {
-  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
-}
-
-}  // namespace
-
 nlohmann::json to_json(const TrackingMetrics& m) {
   return {{"max_total_error_m", m.max_total_error_m},
           {"rms_total_error_m", m.rms_total_error_m},

@@ -36,4 +36,7 @@ class CsvTable {
 
 nlohmann::json read_json(const std::filesystem::path& path);
 
+// JSON has no NaN or infinity: a number that is not known (NaN) or not finite is null.
+nlohmann::json number_or_null(double x);
+
 }  // namespace ctol
