@@ -225,8 +225,15 @@ std::string markdown_table(const json& document) {
   out << "| method | manoeuvre | max error, ideal (m) | diverged at (s) | peak T/W | min T/W | "
          "peak elevator (deg) | feasible | max error, limited (m) | diverged at, limited (s) |\n"
       << "|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& [method, per_manoeuvre] : document["methods"].items()) {
-    for (const auto& [manoeuvre, modes] : per_manoeuvre.items()) {
+  // Methods in the order of the issue, the paper's best case last; manoeuvres as run.
+  const std::vector<std::string> order = {"naive_inversion", "approximate_minimum_phase",
+                                          "feedback_only", "feedforward_feedback",
+                                          "feedforward_feedback_exact_start"};
+  for (const std::string& method : order) {
+    if (!document["methods"].contains(method)) continue;
+    for (const Manoeuvre& m : manoeuvres()) {
+      const json& modes = document["methods"][method][m.name];
+      const std::string& manoeuvre = m.name;
       const json& ideal = modes["ideal"];
       const json& limited = modes.contains("limited") ? modes["limited"] : json::object();
       auto get = [](const json& e, const char* key) {
