@@ -4,8 +4,8 @@
 
 #include "ctol/collocation_inversion.hpp"
 #include "ctol/simulation.hpp"
-#include "ctol/tracking_controller.hpp"
 #include "ctol/stable_inversion.hpp"
+#include "ctol/tracking_controller.hpp"
 
 namespace {
 
@@ -113,7 +113,8 @@ void report(benchmark::State& state, const SimulationResult& r) {
 // Fig 2: speed step 100 -> 130 m/s, NOE, printed gains, horizon state.range(0) s.
 void run_feedback_only(benchmark::State& state, double duration, double output_step,
                        OdeNonlinearSolver solver = OdeNonlinearSolver::newton) {
-  const auto command = std::make_shared<const NoeManeuver>(NoeParameters{.speed_mps = 130.0, .speed_before_mps = 100.0});
+  const auto command = std::make_shared<const NoeManeuver>(
+      NoeParameters{.speed_mps = 130.0, .speed_before_mps = 100.0});
   const TrimPoint start = trim_level_flight(model(), 100.0);
   const auto reference =
       std::make_shared<const ConstantPitchReference>(trim_level_flight(model(), 130.0).theta);

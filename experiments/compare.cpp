@@ -3,8 +3,10 @@
 // feedback controllers) on two NOE manoeuvres, with ideal and with limited actuators; a sweep
 // of the eps = 0 design's gain. Writes metrics.json, one error-curve CSV per manoeuvre and
 // actuator mode, lambda_sweep.csv and table.md (the README's table).
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -48,7 +50,7 @@ struct Scenario {
   std::shared_ptr<const Command> command;
   std::shared_ptr<const BoundedPitchReference> feedforward;  // null when the inversion failed
   std::string inversion_error;
-  State start;             // the plant's level trim at the manoeuvre's speed: the paper's start
+  State start;              // the plant's level trim at the manoeuvre's speed: the paper's start
   double trim_theta = 0.0;  // of the plant: the pitch deviation of methods without a theta*
   double trim_thrust = 0.0;
   double horizon_s = 0.0;
@@ -119,8 +121,9 @@ json lambda_sweep(const Plant& ideal, const ScaledModel& design, const Scenario&
                      {"diverged_at_s", entry["diverged_at_s"]},
                      {"divergence_reason", entry["divergence_reason"]}});
     fmt::print(stderr, "  {} lambda {:>4}: {}\n", s.manoeuvre.name, lambda,
-               run.summary.failure ? "diverged at " + fmt::format("{:.2f} s", run.summary.failure->time_s)
-                                   : fmt::format("{:.4g} m", run.summary.tracking.max_total_error_m));
+               run.summary.failure
+                   ? "diverged at " + fmt::format("{:.2f} s", run.summary.failure->time_s)
+                   : fmt::format("{:.4g} m", run.summary.tracking.max_total_error_m));
     if (!run.summary.failure && run.summary.tracking.max_total_error_m < smallest) {
       smallest = run.summary.tracking.max_total_error_m;
       best = lambda;
@@ -209,8 +212,7 @@ void run_methods(const Plant& plant, const std::string& actuators, const ScaledM
         to_json(run.summary);
     curves.add("feedforward_feedback_exact_start", run.result);
   }
-  tables.emplace_back(fmt::format("errors_{}_{}.csv", s.manoeuvre.name, actuators),
-                      curves.table());
+  tables.emplace_back(fmt::format("errors_{}_{}.csv", s.manoeuvre.name, actuators), curves.table());
 }
 
 std::string format_number(const json& value, const char* format) {
@@ -265,8 +267,8 @@ double feedback_only_max_ez(const ScaledModel& design, const FeedbackGains& gain
   MethodSettings settings;
   settings.gains = gains;
   const auto controller = make_controller(Method::feedback_only, design, command, settings);
-  const SimulationResult r = simulate_closed_loop(
-      Plant(design), *controller, trim_level_flight(design, noe.speed_mps).state);
+  const SimulationResult r = simulate_closed_loop(Plant(design), *controller,
+                                                  trim_level_flight(design, noe.speed_mps).state);
   return tracking_metrics(r).max_abs_ez_m;
 }
 
@@ -331,12 +333,11 @@ std::string theorem_table(const json& theorem) {
     };
     out << "| " << name << " | " << poles << " | " << value(c["lambda_min_P"]) << " | "
         << value(c["lambda_max_P"]) << " | " << value(c["lambda_min_Q_hat"]) << " | "
-        << value(c["k_max"]) << " | " << value(e["r"]) << " | " << value(e["gamma_level"])
-        << " | " << value(e["sup_delta"]) << " | "
-        << (e["assumption2"].get<bool>() ? std::string("holds") : failure_summary(e))
-        << " | " << value(h["height_m"]) << " | "
-        << value(h.value("ultimate_bound_m", json(nullptr))) << " | "
-        << value(h.value("measured_max_abs_ez_m", json(nullptr))) << " | "
+        << value(c["k_max"]) << " | " << value(e["r"]) << " | " << value(e["gamma_level"]) << " | "
+        << value(e["sup_delta"]) << " | "
+        << (e["assumption2"].get<bool>() ? std::string("holds") : failure_summary(e)) << " | "
+        << value(h["height_m"]) << " | " << value(h.value("ultimate_bound_m", json(nullptr)))
+        << " | " << value(h.value("measured_max_abs_ez_m", json(nullptr))) << " | "
         << value(h.value("conservatism_factor", json(nullptr))) << " |\n";
   }
   return out.str();
@@ -360,6 +361,59 @@ Settings parse_settings(const std::string& methods, const std::vector<double>& l
   return settings;
 }
 
+// lambda against the error of each manoeuvre (NaN where it diverged) and its divergence time.
+CsvTable sweep_table(const json& document, const Settings& settings) {
+  std::vector<std::string> columns{"lambda"};
+  for (const Manoeuvre& m : manoeuvres()) {
+    columns.push_back(m.name + "_max_total_error_m");  // NaN when it diverged
+    columns.push_back(m.name + "_diverged_at_s");      // NaN when it stayed bounded
+  }
+  CsvTable table(columns);
+  const json& sweeps = document["sweeps"]["approximate_minimum_phase"];
+  for (std::size_t i = 0; i < settings.lambdas.size(); ++i) {
+    std::vector<double> row{settings.lambdas[i]};
+    for (const Manoeuvre& m : manoeuvres()) {
+      if (sweeps[m.name].size() <= i) return table;  // the eps = 0 design was not run
+      const json& e = sweeps[m.name][i];
+      const bool diverged = !e["diverged_at_s"].is_null();
+      row.push_back(diverged ? kNaN : e["max_total_error_m"].get<double>());
+      row.push_back(diverged ? e["diverged_at_s"].get<double>() : kNaN);
+    }
+    table.add_row(row);
+  }
+  return table;
+}
+
+// Every manoeuvre: the lambda sweep, then every method with ideal and with limited actuators.
+void run_manoeuvres(const Plants& plants, const ScaledModel& design, const Settings& settings,
+                    json& document, std::vector<std::pair<std::string, CsvTable>>& tables) {
+  const bool sweep_wanted = std::find(settings.methods.begin(), settings.methods.end(),
+                                      Method::approximate_minimum_phase) != settings.methods.end();
+  for (const Manoeuvre& manoeuvre : manoeuvres()) {
+    const Scenario s = make_scenario(design, plants.ideal.model(), manoeuvre, settings.smoke);
+    document["manoeuvres"][manoeuvre.name] = s.command->describe();
+    double best_lambda = kNaN;
+    document["sweeps"]["approximate_minimum_phase"][manoeuvre.name] =
+        sweep_wanted ? lambda_sweep(plants.ideal, design, s, settings, best_lambda) : json::array();
+    run_methods(plants.ideal, "ideal", design, s, settings, best_lambda, document, tables);
+    run_methods(plants.limited, "limited", design, s, settings, best_lambda, document, tables);
+  }
+}
+
+// The theorem for the printed gains and for the suite's LQR gains, on the paper's manoeuvre.
+void theorem_section(const ScaledModel& design, const Plants& plants, json& document) {
+  const Scenario paper = make_scenario(design, plants.ideal.model(), manoeuvres()[0], false);
+  const json& measured = document["methods"]["feedback_only"][paper.manoeuvre.name]["ideal"];
+  FeedbackGains lqr = printed_gains_feedback_only();
+  lqr.k = lqr_k(nominal_system(design, paper.manoeuvre.parameters.speed_mps));
+  for (const auto& [name, gains] :
+       {std::pair{"printed", printed_gains_feedback_only()}, std::pair{"lqr", lqr}}) {
+    fmt::print(stderr, "  theorem: {} gains\n", name);
+    document["theorem"][name] =
+        theorem_entry(design, gains, paper, measured.value("max_total_error_m", kNaN));
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -370,13 +424,14 @@ int main(int argc, char** argv) {
   std::string plant_file;
   app.add_option("--plant", plant_file,
                  "aircraft file of the true plant (default: the design aircraft itself)");
-  std::string methods = "naive_inversion,approximate_minimum_phase,feedback_only,feedforward_feedback";
+  std::string methods =
+      "naive_inversion,approximate_minimum_phase,feedback_only,feedforward_feedback";
   app.add_option("--methods", methods, "comma-separated methods")->capture_default_str();
   std::vector<double> lambdas = {0.5, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16};
   app.add_option("--lambdas", lambdas, "error poles of the eps = 0 design, 1/s")
       ->capture_default_str();
   ActuatorLimits limits = dc8_actuator_limits();
-  double elevator_max_deg = limits.elevator_max_rad * 180.0 / 3.14159265358979323846;
+  double elevator_max_deg = limits.elevator_max_rad * 180.0 / std::numbers::pi;
   app.add_option("--thrust-to-weight-max", limits.thrust_to_weight_max, "thrust limit, T/W")
       ->capture_default_str();
   app.add_option("--thrust-to-weight-min", limits.thrust_to_weight_min, "idle thrust, T/W")
@@ -385,7 +440,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   return experiments::run_experiment(argc, argv, app, [&] {
     const Settings settings = parse_settings(methods, lambdas, options.smoke);
-    limits.elevator_max_rad = elevator_max_deg * 3.14159265358979323846 / 180.0;
+    limits.elevator_max_rad = elevator_max_deg * std::numbers::pi / 180.0;
     validate(limits);
     const AircraftData aircraft = experiments::load_aircraft(options);
     const AircraftData plant_aircraft =
@@ -393,7 +448,6 @@ int main(int argc, char** argv) {
     const ScaledModel design = scale(aircraft);
     const Plants plants{Plant(plant_aircraft, {ActuatorMode::ideal, limits, false}),
                         Plant(plant_aircraft, {ActuatorMode::limited, limits, false})};
-
     json document;
     document["actuators"] = {{"thrust_to_weight_max", limits.thrust_to_weight_max},
                              {"thrust_to_weight_min", limits.thrust_to_weight_min},
@@ -401,56 +455,16 @@ int main(int argc, char** argv) {
     document["design_model"] = to_json(design);
     document["plant_model"] = to_json(plants.ideal.model());
     std::vector<std::pair<std::string, CsvTable>> tables;
-    std::vector<std::string> sweep_columns{"lambda"};
-    for (const Manoeuvre& m : manoeuvres()) {
-      sweep_columns.push_back(m.name + "_max_total_error_m");  // NaN when it diverged
-      sweep_columns.push_back(m.name + "_diverged_at_s");      // NaN when it stayed bounded
-    }
-    std::vector<std::vector<double>> sweep_rows(settings.lambdas.size());
-    for (std::size_t i = 0; i < settings.lambdas.size(); ++i) sweep_rows[i] = {settings.lambdas[i]};
-    for (std::size_t index = 0; index < manoeuvres().size(); ++index) {
-      const Scenario s =
-          make_scenario(design, plants.ideal.model(), manoeuvres()[index], options.smoke);
-      document["manoeuvres"][s.manoeuvre.name] = s.command->describe();
-      double best_lambda = kNaN;
-      json sweep = json::array();
-      if (std::find(settings.methods.begin(), settings.methods.end(),
-                    Method::approximate_minimum_phase) != settings.methods.end()) {
-        sweep = lambda_sweep(plants.ideal, design, s, settings, best_lambda);
-      }
-      document["sweeps"]["approximate_minimum_phase"][s.manoeuvre.name] = sweep;
-      for (std::size_t i = 0; i < sweep.size(); ++i) {
-        const bool diverged = !sweep[i]["diverged_at_s"].is_null();
-        sweep_rows[i].push_back(diverged ? kNaN : sweep[i]["max_total_error_m"].get<double>());
-        sweep_rows[i].push_back(diverged ? sweep[i]["diverged_at_s"].get<double>() : kNaN);
-      }
-      run_methods(plants.ideal, "ideal", design, s, settings, best_lambda, document, tables);
-      run_methods(plants.limited, "limited", design, s, settings, best_lambda, document, tables);
-    }
-    if (!options.smoke) {
-      const Scenario paper = make_scenario(design, plants.ideal.model(), manoeuvres()[0], false);
-      const json& measured = document["methods"]["feedback_only"][paper.manoeuvre.name]["ideal"];
-      FeedbackGains lqr = printed_gains_feedback_only();
-      lqr.k = lqr_k(nominal_system(design, paper.manoeuvre.parameters.speed_mps));
-      for (const auto& [name, gains] :
-           {std::pair{"printed", printed_gains_feedback_only()}, std::pair{"lqr", lqr}}) {
-        fmt::print(stderr, "  theorem: {} gains\n", name);
-        document["theorem"][name] = theorem_entry(
-            design, gains, paper, measured.value("max_total_error_m", kNaN));
-      }
-    }
+    run_manoeuvres(plants, design, settings, document, tables);
+    if (!options.smoke) theorem_section(design, plants, document);
     std::string table = markdown_table(document);
     if (document.contains("theorem")) table += "\n" + theorem_table(document["theorem"]);
     for (const auto& [name, csv] : tables) csv.write(options.out / name);
-    CsvTable sweep_table(sweep_columns);
-    for (const auto& row : sweep_rows) {
-      if (row.size() == sweep_columns.size()) sweep_table.add_row(row);
-    }
-    sweep_table.write(options.out / "lambda_sweep.csv");
+    sweep_table(document, settings).write(options.out / "lambda_sweep.csv");
     write_file_atomically(options.out / "table.md", table);
     write_json(options.out / "metrics.json", document);
-    fmt::print("compare: {} methods x {} manoeuvres x (ideal, limited)\n{}", settings.methods.size(),
-               manoeuvres().size(), table);
+    fmt::print("compare: {} methods x {} manoeuvres x (ideal, limited)\n{}",
+               settings.methods.size(), manoeuvres().size(), table);
     fmt::print("  wrote {}\n", options.out.string());
   });
 }

@@ -8,8 +8,8 @@
 #include "ctol/errors.hpp"
 #include "ctol/results_io.hpp"
 #include "ctol/simulation.hpp"
-#include "ctol/tracking_controller.hpp"
 #include "ctol/stable_inversion.hpp"
+#include "ctol/tracking_controller.hpp"
 #include "experiment_common.hpp"
 
 int main(int argc, char** argv) {
@@ -37,8 +37,7 @@ int main(int argc, char** argv) {
     if (gains_choice == "lqr") gains.k = lqr_k(nominal);
 
     const InternalDynamics dynamics(model, command, noe.speed_mps);
-    const auto feedforward =
-        std::make_shared<const BoundedPitchReference>(invert_picard(dynamics));
+    const auto feedforward = std::make_shared<const BoundedPitchReference>(invert_picard(dynamics));
     const auto trim_reference = std::make_shared<const ConstantPitchReference>(nominal.trim.theta);
 
     SimulationOptions simulation;
@@ -74,7 +73,8 @@ int main(int argc, char** argv) {
       const TrackingController controller(model, command, gains, c.reference);
       nlohmann::json entry;
       try {
-        const SimulationResult result = simulate_closed_loop(plant, controller, c.start, simulation);
+        const SimulationResult result =
+            simulate_closed_loop(plant, controller, c.start, simulation);
         entry = to_json(tracking_metrics(result));
         entry["ode_statistics"] = to_json(result.statistics);
         tables.emplace_back(c.name, trajectory_table(result));

@@ -44,7 +44,8 @@ TEST_CASE("approximate minimum phase: dual numbers differentiate the model exact
     return accelerations(m, flight_path_of(xd, zd, t), t, theta_dot, ux, um).x_ddot;
   };
   CHECK(a.x_ddot.value == x_ddot(theta));
-  CHECK(a.x_ddot.derivative == Approx((x_ddot(theta + h) - x_ddot(theta - h)) / (2 * h)).epsilon(1e-7));
+  CHECK(a.x_ddot.derivative ==
+        Approx((x_ddot(theta + h) - x_ddot(theta - h)) / (2 * h)).epsilon(1e-7));
 }
 
 TEST_CASE("approximate minimum phase: on an eps = 0 plant the error obeys (s + lambda)^4",

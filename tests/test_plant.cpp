@@ -66,8 +66,7 @@ TEST_CASE("plant: the DC-8 limits are the sourced ones", "[plant]") {
   CHECK(actuator_mode_from_string("limited") == ActuatorMode::limited);
 }
 
-TEST_CASE("plant: the elevator angle makes the moment, and with it the model's lift",
-          "[plant]") {
+TEST_CASE("plant: the elevator angle makes the moment, and with it the model's lift", "[plant]") {
   const AircraftData a = dc8_default();
   const Plant plant(a);
   const ScaledModel& m = plant.model();
@@ -80,9 +79,10 @@ TEST_CASE("plant: the elevator angle makes the moment, and with it the model's l
     // which after the elimination is 2 K1/(1 + K1) u_x sin(alpha) in units of m g.
     const double V = m.g * p.v;
     const double q = 0.5 * a.air_density_kgpm3.value * V * V;
-    const double physical = q * a.wing_area_m2.value *
-                            (a.CL0.value + a.CL_alpha.value * p.alpha + a.CL_delta_e.value * delta_e) /
-                            (a.mass_kg.value * m.g);
+    const double physical =
+        q * a.wing_area_m2.value *
+        (a.CL0.value + a.CL_alpha.value * p.alpha + a.CL_delta_e.value * delta_e) /
+        (a.mass_kg.value * m.g);
     const double model_lift = lift(m, p, s[state_index::theta_dot], u);
     INFO("u = (" << u.u_x << ", " << u.u_m << "), delta_e = " << delta_e / kDegree << " deg");
     CHECK(physical - model_lift ==
@@ -95,8 +95,8 @@ TEST_CASE("plant: at level trim the elevator holds Cm = 0 with no rates", "[plan
   const Plant plant(a);
   const TrimPoint trim = trim_level_flight(plant.model(), 130.0);
   const double delta_e = plant.elevator_deflection(trim.state, trim.controls);
-  CHECK(delta_e == Approx(-(a.Cm0.value + a.Cm_alpha.value * trim.theta) / a.Cm_delta_e.value)
-                       .margin(1e-12));
+  CHECK(delta_e ==
+        Approx(-(a.Cm0.value + a.Cm_alpha.value * trim.theta) / a.Cm_delta_e.value).margin(1e-12));
 }
 
 TEST_CASE("plant: ideal actuators pass the controls through, limited ones saturate", "[plant]") {
@@ -196,9 +196,9 @@ TEST_CASE("plant: a plant other than the design model is what the run integrates
   SimulationOptions options;
   options.duration_s = 30.0;
   const State start = trim_level_flight(design, 130.0).state;
-  const double same = tracking_metrics(simulate_closed_loop(Plant(dc8_default()), controller,
-                                                            start, options))
-                          .max_total_error_m;
+  const double same =
+      tracking_metrics(simulate_closed_loop(Plant(dc8_default()), controller, start, options))
+          .max_total_error_m;
   const double mismatched =
       tracking_metrics(simulate_closed_loop(Plant(other), controller, start, options))
           .max_total_error_m;

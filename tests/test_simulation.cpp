@@ -43,8 +43,8 @@ class ClockAndIntegralController final : public Controller {
 }  // namespace
 
 // Owners hold what they use: a controller cannot be built from temporaries it would outlive.
-static_assert(!std::is_constructible_v<TrackingController, ScaledModel, NoeManeuver,
-                                       FeedbackGains, ConstantPitchReference>);
+static_assert(!std::is_constructible_v<TrackingController, ScaledModel, NoeManeuver, FeedbackGains,
+                                       ConstantPitchReference>);
 static_assert(!std::is_constructible_v<InternalDynamics, ScaledModel, NoeManeuver, double>);
 
 TEST_CASE("simulation: from trim with a level command the closed loop holds for 120 s",
@@ -174,8 +174,7 @@ TEST_CASE("simulation: divergence stops the run with when and why", "[simulation
   const auto command = std::make_shared<const LevelFlight>(130.0);
   FeedbackGains unstable = printed_gains_with_feedforward();
   unstable.k = Eigen::Vector4d(-2.0, -5.0, -20.0, 0.0);  // too weak for the saddle
-  const TrackingController controller(plant.model(), command, unstable,
-                                      constant_pitch(trim.theta));
+  const TrackingController controller(plant.model(), command, unstable, constant_pitch(trim.theta));
   State start = trim.state;
   start[state_index::theta] += 0.01;
   REQUIRE_THROWS_AS(simulate_closed_loop(plant, controller, start), SimulationError);

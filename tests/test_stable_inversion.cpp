@@ -111,7 +111,8 @@ TEST_CASE("stable inversion: the NOE bounded solution", "[stable_inversion]") {
 TEST_CASE("stable inversion: a manoeuvre too aggressive for it is an error, not a trajectory",
           "[stable_inversion]") {
   const ScaledModel model = scale(dc8_default());
-  const auto command = std::make_shared<const NoeManeuver>(NoeParameters{.speed_mps = 130.0, .height_m = 20000.0, .duration_s = 30.0, .speed_before_mps = 130.0});
+  const auto command = std::make_shared<const NoeManeuver>(NoeParameters{
+      .speed_mps = 130.0, .height_m = 20000.0, .duration_s = 30.0, .speed_before_mps = 130.0});
   const InternalDynamics dynamics(model, command, 130.0);
   CHECK_THROWS_AS(invert_picard(dynamics), InversionError);
 }
@@ -120,8 +121,10 @@ TEST_CASE("stable inversion: a speed step is refused (one trim serves both ends)
           "[stable_inversion]") {
   const ScaledModel model = scale(dc8_default());
   const NoeManeuver step({.speed_mps = 130.0, .speed_before_mps = 100.0});
-  CHECK_THROWS_AS(InternalDynamics(model, std::make_shared<const NoeManeuver>(step), 130.0), InversionError);
-  CHECK_THROWS_AS(InternalDynamics(model, std::make_shared<const NoeManeuver>(), 100.0), InversionError);
+  CHECK_THROWS_AS(InternalDynamics(model, std::make_shared<const NoeManeuver>(step), 130.0),
+                  InversionError);
+  CHECK_THROWS_AS(InternalDynamics(model, std::make_shared<const NoeManeuver>(), 100.0),
+                  InversionError);
 }
 
 TEST_CASE("stable inversion: bad options are input errors", "[stable_inversion]") {

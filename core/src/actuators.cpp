@@ -89,8 +89,7 @@ ElevatorMap::ElevatorMap(const AircraftData& a)
   if (Cm_delta_e_ == 0.0) throw InputError("elevator map: Cm_delta_e is zero");
 }
 
-double ElevatorMap::deflection(const ScaledModel& model, const State& s,
-                               const Controls& u) const {
+double ElevatorMap::deflection(const ScaledModel& model, const State& s, const Controls& u) const {
   const FlightPath p = flight_path(s);
   const double theta_dot = s[state_index::theta_dot];
   const double gamma_dot = (lift(model, p, theta_dot, u) + u.u_x * p.sin_alpha - p.cos_gamma) / p.v;

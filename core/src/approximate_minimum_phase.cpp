@@ -3,8 +3,8 @@
 #include <array>
 #include <cmath>
 
-#include <Eigen/Dense>
 #include <fmt/format.h>
+#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
 #include "ctol/dual.hpp"
@@ -96,7 +96,8 @@ TrimPoint level_trim_without_coupling(const ScaledModel& m, double airspeed_mps)
       return trim;
     }
   }
-  throw InputError(fmt::format("trim without coupling: no level trim found at {} m/s", airspeed_mps));
+  throw InputError(
+      fmt::format("trim without coupling: no level trim found at {} m/s", airspeed_mps));
 }
 
 ApproximateMinimumPhaseController::ApproximateMinimumPhaseController(

@@ -16,9 +16,9 @@ double Controller::pitch_reference(double) const {
 
 Controls Controller::controls(double t, const State& plant_state) const {
   if (state_size() != 0) {
-    throw InputError(fmt::format(
-        "controller '{}' has a state of its own ({} entries): call evaluate() with it", name(),
-        state_size()));
+    throw InputError(
+        fmt::format("controller '{}' has a state of its own ({} entries): call evaluate() with it",
+                    name(), state_size()));
   }
   return evaluate(t, plant_state, {}, {}).controls;
 }

@@ -13,10 +13,10 @@ Method method_from_string(std::string_view name) {
   for (const Method m : all_methods()) {
     if (name == to_string(m)) return m;
   }
-  throw InputError(fmt::format(
-      "unknown method '{}' (naive_inversion, approximate_minimum_phase, feedback_only, "
-      "feedforward_feedback)",
-      name));
+  throw InputError(
+      fmt::format("unknown method '{}' (naive_inversion, approximate_minimum_phase, feedback_only, "
+                  "feedforward_feedback)",
+                  name));
 }
 
 const char* to_string(Method method) {
@@ -69,14 +69,13 @@ std::unique_ptr<Controller> make_controller(Method method, const ScaledModel& de
   };
   switch (method) {
     case Method::naive_inversion:
-      return std::make_unique<TrackingController>(
-          design_model, std::move(command), settings.gains.value_or(naive_inversion_gains()),
-          trim_reference(), to_string(method));
+      return std::make_unique<TrackingController>(design_model, std::move(command),
+                                                  settings.gains.value_or(naive_inversion_gains()),
+                                                  trim_reference(), to_string(method));
     case Method::feedback_only:
       return std::make_unique<TrackingController>(
-          design_model, std::move(command),
-          settings.gains.value_or(printed_gains_feedback_only()), trim_reference(),
-          to_string(method));
+          design_model, std::move(command), settings.gains.value_or(printed_gains_feedback_only()),
+          trim_reference(), to_string(method));
     case Method::approximate_minimum_phase: {
       const double thrust =
           std::isnan(settings.initial_thrust)

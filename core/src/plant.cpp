@@ -28,8 +28,7 @@ Plant::Plant(const AircraftData& aircraft, Actuators actuators)
   check_actuators(actuators_);
 }
 
-Plant::Plant(const ScaledModel& model, Actuators actuators)
-    : model_(model), actuators_(actuators) {
+Plant::Plant(const ScaledModel& model, Actuators actuators) : model_(model), actuators_(actuators) {
   check_actuators(actuators_);
   if (actuators_.mode == ActuatorMode::limited) {
     throw InputError(
@@ -54,8 +53,7 @@ double Plant::saturated_elevator(double commanded) const {
   return std::clamp(commanded, -limit, limit);
 }
 
-std::vector<double> Plant::initial_actuator_state(const State& s,
-                                                  const Controls& commanded) const {
+std::vector<double> Plant::initial_actuator_state(const State& s, const Controls& commanded) const {
   std::vector<double> state;
   if (actuator_state_size() == 0) return state;
   // The actuators start where the commanded controls at t0 (within the limits) put them.

@@ -37,8 +37,7 @@ struct StateLayout {
 
 // The controller at t; a transform failure becomes a SimulationError that says when.
 ControllerOutput evaluate_controller(const Controller& controller, const StateLayout& layout,
-                                     double t, std::span<const double> y,
-                                     std::span<double> dydt) {
+                                     double t, std::span<const double> y, std::span<double> dydt) {
   try {
     return controller.evaluate(t, as_state(y), layout.controller_part(y),
                                layout.controller_part(dydt));
@@ -83,8 +82,7 @@ std::vector<double> initial_value(const Plant& plant, const Controller& controll
   std::copy(own.begin(), own.end(), y.begin() + static_cast<long>(6 + layout.actuators));
   if (layout.actuators > 0) {
     std::vector<double> scratch(layout.size());
-    const Controls commanded =
-        evaluate_controller(controller, layout, t0, y, scratch).controls;
+    const Controls commanded = evaluate_controller(controller, layout, t0, y, scratch).controls;
     const std::vector<double> actuators = plant.initial_actuator_state(initial_state, commanded);
     std::copy(actuators.begin(), actuators.end(), y.begin() + 6);
   }
@@ -93,8 +91,8 @@ std::vector<double> initial_value(const Plant& plant, const Controller& controll
 
 // One output sample, with the divergence checks of the run.
 TrajectorySample make_sample(const Plant& plant, const Controller& controller,
-                             const StateLayout& layout, const SimulationOptions& options,
-                             double t, std::span<const double> y, std::span<double> scratch) {
+                             const StateLayout& layout, const SimulationOptions& options, double t,
+                             std::span<const double> y, std::span<double> scratch) {
   TrajectorySample sample;
   sample.t = t;
   sample.state = as_state(y);
@@ -105,10 +103,9 @@ TrajectorySample make_sample(const Plant& plant, const Controller& controller,
   sample.controls = plant.applied_controls(sample.state, out.controls, layout.actuator_part(y),
                                            layout.actuator_part(scratch));
   sample.elevator_rad = plant.elevator_deflection(sample.state, sample.controls);
-  sample.elevator_commanded_rad =
-      plant.actuators().mode == ActuatorMode::ideal
-          ? sample.elevator_rad
-          : plant.elevator_deflection(sample.state, sample.commanded);
+  sample.elevator_commanded_rad = plant.actuators().mode == ActuatorMode::ideal
+                                      ? sample.elevator_rad
+                                      : plant.elevator_deflection(sample.state, sample.commanded);
   if (controller.has_pitch_reference()) sample.pitch_reference_rad = controller.pitch_reference(t);
   const std::span<const double> own = layout.controller_part(y);
   sample.controller_state.assign(own.begin(), own.end());
@@ -168,8 +165,9 @@ SimulationResult simulate_closed_loop(const Plant& plant, const Controller& cont
   };
 
   try {
-    result.statistics = integrate_ode(layout.size(), right_hand_side, options.start_s, y0,
-                                      output_times, controller.breakpoints(), observer, options.ode);
+    result.statistics =
+        integrate_ode(layout.size(), right_hand_side, options.start_s, y0, output_times,
+                      controller.breakpoints(), observer, options.ode);
   } catch (const SimulationError& e) {
     if (!options.stop_at_failure) throw;
     const double reached = result.samples.empty() ? options.start_s : result.samples.back().t;
@@ -196,9 +194,9 @@ TrackingMetrics tracking_metrics(const SimulationResult& r) {
     m.max_abs_um = std::max(m.max_abs_um, std::abs(s.controls.u_m));
     if (std::isfinite(s.pitch_reference_rad)) {
       const double deviation = std::abs(s.state[state_index::theta] - s.pitch_reference_rad);
-      m.max_pitch_deviation_rad =
-          std::isnan(m.max_pitch_deviation_rad) ? deviation
-                                                : std::max(m.max_pitch_deviation_rad, deviation);
+      m.max_pitch_deviation_rad = std::isnan(m.max_pitch_deviation_rad)
+                                      ? deviation
+                                      : std::max(m.max_pitch_deviation_rad, deviation);
     }
   }
   if (!r.samples.empty()) {
@@ -314,10 +312,8 @@ nlohmann::json to_json(const RunSummary& s) {
                                   {"elevator_rate", s.actuators->seconds_elevator_rate_beyond_max}};
   }
   j["diverged_at_s"] = s.failure ? nlohmann::json(s.failure->time_s) : nlohmann::json(nullptr);
-  j["divergence_reason"] =
-      s.failure ? nlohmann::json(s.failure->message) : nlohmann::json(nullptr);
-  j["failure_kind"] =
-      s.failure ? nlohmann::json(to_string(s.failure->kind)) : nlohmann::json("ok");
+  j["divergence_reason"] = s.failure ? nlohmann::json(s.failure->message) : nlohmann::json(nullptr);
+  j["failure_kind"] = s.failure ? nlohmann::json(to_string(s.failure->kind)) : nlohmann::json("ok");
   return j;
 }
 

@@ -42,8 +42,7 @@ void SaddleDynamics::set_linearisation(double trim_theta, double a43, double a44
   unstable_ = 0.5 * (a44 + root);
 }
 
-InternalDynamics::InternalDynamics(const ScaledModel& model,
-                                   std::shared_ptr<const Command> command,
+InternalDynamics::InternalDynamics(const ScaledModel& model, std::shared_ptr<const Command> command,
                                    double reference_speed_mps)
     : model_(model), command_(std::move(command)) {
   if (!command_) throw InputError("stable inversion: no command given");

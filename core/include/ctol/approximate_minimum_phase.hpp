@@ -8,7 +8,8 @@
 //   y'' = a(q),  y''' = h3(q) = (da/dq) f0(q),  y'''' = L_f0 h3(q) + G(q) (u_m, w),
 // f0 = (a, theta', 0, u_x', 0), G = [dh3/dtheta', dh3/du_x'] (the decoupling matrix). Exact
 // linearisation puts each output's error on (s + lambda)^4:
-//   (u_m, w) = G^-1 (y_c'''' - 4 lambda e''' - 6 lambda^2 e'' - 4 lambda^3 e' - lambda^4 e - L_f0 h3).
+//   (u_m, w) = G^-1 (y_c'''' - 4 lambda e''' - 6 lambda^2 e'' - 4 lambda^3 e' - lambda^4 e - L_f0
+//   h3).
 // The Lie derivatives are exact (nested dual numbers through eqs (6)-(10), dynamics.hpp).
 #pragma once
 

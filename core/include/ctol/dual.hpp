@@ -98,8 +98,8 @@ Dual<T> hypot(const Dual<T>& a, const Dual<T>& b) {
 template <class T>
 Dual<T> atan2(const Dual<T>& y, const Dual<T>& x) {
   using std::atan2;
-  return {atan2(y.value, x.value),
-          (x.value * y.derivative - y.value * x.derivative) / (x.value * x.value + y.value * y.value)};
+  return {atan2(y.value, x.value), (x.value * y.derivative - y.value * x.derivative) /
+                                       (x.value * x.value + y.value * y.value)};
 }
 
 // The value at the bottom of a (possibly nested) dual, e.g. for checks.

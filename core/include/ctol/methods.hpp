@@ -44,8 +44,8 @@ FeedbackGains naive_inversion_gains();
 // The feedforward theta*(t) of eq (40): stable inversion (Picard) of the design model's
 // internal dynamics (41)-(42) along the command.
 std::shared_ptr<const BoundedPitchReference> feedforward_reference(
-    const ScaledModel& design_model, std::shared_ptr<const Command> command,
-    double airspeed_mps, const InversionOptions& options = {});
+    const ScaledModel& design_model, std::shared_ptr<const Command> command, double airspeed_mps,
+    const InversionOptions& options = {});
 
 // The controller of `method`, designed on `design_model`, tracking `command`. Throws what the
 // design throws (InversionError when the inversion fails, InputError for bad settings).

@@ -28,8 +28,7 @@ class Plant {
   // Actuator states integrated with the aircraft's: the engine thrust u_x and the elevator angle
   // (in that order), present only with limited actuators that have dynamics.
   std::size_t actuator_state_size() const;
-  std::vector<double> initial_actuator_state(const State& state,
-                                             const Controls& commanded) const;
+  std::vector<double> initial_actuator_state(const State& state, const Controls& commanded) const;
 
   // The controls that act when `commanded` is asked for: unchanged with ideal actuators;
   // saturated (thrust first, then the elevator angle that thrust implies) with limited ones, or

@@ -119,8 +119,7 @@ struct RunSummary {
   std::optional<SimulationFailureReport> failure;
   double simulated_s = 0.0;  // the time the run reached
 };
-RunSummary summarize(const SimulationResult& result, const Plant& plant,
-                     double fallback_pitch_rad);
+RunSummary summarize(const SimulationResult& result, const Plant& plant, double fallback_pitch_rad);
 // max_total_error_m, rms_total_error_m, max_pitch_deviation_rad, peak_thrust_to_weight,
 // min_thrust_to_weight, peak_elevator_deg, feasible, diverged_at_s (null when the run stayed
 // bounded), divergence_reason (null likewise), failure_kind.
