@@ -35,7 +35,7 @@ add_library(ctol::core ALIAS ctol_core)
 target_include_directories(ctol_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
 target_link_libraries(ctol_core
   PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json ctol_warnings
-  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
 
 # ---- experiments: one program per figure or study ------------------------------------------

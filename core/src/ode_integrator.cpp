@@ -1,136 +1,47 @@
+// integrate_ode: checks the arguments and hands them to the method's driver (ode_cvode.cpp,
+// ode_arkode.cpp, ode_dop853.cpp); the pieces every driver shares.
 #include "ctol/ode_integrator.hpp"
-
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <exception>
 #include <limits>
-#include <memory>
 #include <sstream>
-#include <string>
-#include <type_traits>
 
 #include "ctol/errors.hpp"
+#include "ode_integrator_internal.hpp"
 
 namespace ctol {
-namespace {
+namespace ode_internal {
 
-// ---- RAII owners. Declared in creation order so they are destroyed in reverse: the CVODE
-// memory first, the SUNContext last (everything else refers to it). -------------------------
-
-struct ContextDeleter {
-  void operator()(SUNContext context) const { SUNContext_Free(&context); }
-};
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
-
-struct VectorDeleter {
-  void operator()(N_Vector vector) const { N_VDestroy(vector); }
-};
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
-
-struct MatrixDeleter {
-  void operator()(SUNMatrix matrix) const { SUNMatDestroy(matrix); }
-};
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-
-struct LinearSolverDeleter {
-  void operator()(SUNLinearSolver solver) const { SUNLinSolFree(solver); }
-};
-struct NonlinearSolverDeleter {
-  void operator()(SUNNonlinearSolver solver) const { SUNNonlinSolFree(solver); }
-};
-using NonlinearSolverPtr =
-    std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearSolverDeleter>;
-using LinearSolverPtr =
-    std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
-
-struct CvodeDeleter {
-  void operator()(void* memory) const { CVodeFree(&memory); }
-};
-using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
-
-// CVodeGetReturnFlagName returns a malloc'ed string that the caller must free.
-std::string flag_name(int flag, char* (*namer)(long int)) {
-  const std::unique_ptr<char, decltype(&std::free)> name(namer(flag), &std::free);
-  return name ? std::string(name.get()) : "flag " + std::to_string(flag);
+double time_tolerance(const OdeProblem& p) {
+  const double t_end = p.output_times.back();
+  return 16.0 * std::numeric_limits<double>::epsilon() *
+         std::max({std::abs(p.t0), std::abs(t_end), t_end - p.t0});
 }
 
-// ---- state shared with the C callbacks ----------------------------------------------------
-
-// What the callbacks saw. Kept as plain values so that recording cannot throw inside CVODE;
-// the message is formatted after CVode has returned.
-struct NonFiniteValue {
-  bool found = false;
-  bool in_state = false;  // y passed to f (true) or dydt returned by f (false)
-  std::size_t index = 0;
-  double t = 0.0;
-  double value = 0.0;
-};
-
-struct CallbackData {
-  const OdeRightHandSide* f = nullptr;
-  std::size_t dimension = 0;
-  // The stop time ending the current segment (a breakpoint or the end) and the double below it.
-  double segment_end = std::numeric_limits<double>::infinity();
-  double before_segment_end = std::numeric_limits<double>::infinity();
-  std::exception_ptr exception;
-  NonFiniteValue non_finite;
-  std::string cvode_message;  // last message from CVODE's error handler
-};
-
-// CVODE is C: nothing may unwind through it, so every exception is caught and carried out.
-int rhs_callback(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) noexcept {
-  auto& data = *static_cast<CallbackData*>(user_data);
-  if (data.exception || data.non_finite.found) return -1;
-  const double* y_data = N_VGetArrayPointer(y);
-  double* dydt_data = N_VGetArrayPointer(ydot);
-  const std::size_t n = data.dimension;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(y_data[i])) {
-      data.non_finite = {true, true, i, t, y_data[i]};
-      return -1;
+std::vector<double> segment_stops(const OdeProblem& p, double tiny) {
+  const double t_end = p.output_times.back();
+  std::vector<double> stops;
+  double last = p.t0;
+  for (const double b : p.breakpoints) {
+    if (b > last + tiny && b < t_end - tiny) {
+      stops.push_back(b);
+      last = b;
     }
   }
-  // CVODE often ends the last step before a stop time exactly on it; if f jumps there, f(tb)
-  // is the value after the jump and would spoil that step (repeated error-test failures).
-  // One ulp earlier gives the left limit at no cost in accuracy.
-  const double t_f = t >= data.segment_end ? data.before_segment_end : t;
-  // NaN everywhere first, so an entry f forgot to write is caught by the check below.
-  std::fill_n(dydt_data, n, std::numeric_limits<double>::quiet_NaN());
-  try {
-    (*data.f)(t_f, std::span<const double>(y_data, n), std::span<double>(dydt_data, n));
-  } catch (...) {
-    data.exception = std::current_exception();
-    return -1;  // negative: unrecoverable, CVode returns at once
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(dydt_data[i])) {
-      data.non_finite = {true, false, i, t, dydt_data[i]};
-      return -1;
+  stops.push_back(t_end);
+  return stops;
+}
+
+bool check_finite(std::span<const double> values, bool in_state, double t, NonFiniteValue& record) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values[i])) {
+      if (!record.found) record = {true, in_state, i, t, values[i]};
+      return false;
     }
   }
-  return 0;
+  return true;
 }
-
-// Replaces CVODE's default handler, which prints to stderr: the message goes into the
-// SimulationError instead. Warnings (e.g. "t + h = t") are kept too, as context for a failure.
-void error_handler(int /*error_code*/, const char* /*module*/, const char* function, char* message,
-                   void* user_data) noexcept {
-  try {
-    auto& data = *static_cast<CallbackData*>(user_data);
-    data.cvode_message = std::string(function ? function : "?") + ": " + (message ? message : "");
-  } catch (...) {  // out of memory while reporting: drop the message rather than unwind
-  }
-}
-
-// ---- helpers ------------------------------------------------------------------------------
 
 std::string format_number(double x) {
   std::ostringstream out;
@@ -148,68 +59,32 @@ std::string format_state(std::span<const double> y) {
   return out.str();
 }
 
-[[noreturn]] void throw_setup_error(const char* call, int flag, const CallbackData& data) {
-  std::ostringstream out;
-  out << "CVODE setup: " << call << " failed (" << flag_name(flag, CVodeGetReturnFlagName) << ')';
-  if (!data.cvode_message.empty()) out << ": " << data.cvode_message;
-  throw SimulationError(out.str());
-}
-
-void check_setup(int flag, const char* call, const CallbackData& data) {
-  if (flag != CV_SUCCESS) throw_setup_error(call, flag, data);
-}
-
-[[noreturn]] void throw_integration_error(int flag, double t, std::span<const double> y,
-                                          const CallbackData& data) {
+void throw_integration_error(const std::string& solver, double t, const std::string& flag,
+                             const NonFiniteValue& bad, const std::string& solver_message,
+                             std::span<const double> y) {
   std::ostringstream out;
   out.precision(15);
-  out << "CVODE failed at t = " << t << " (" << flag_name(flag, CVodeGetReturnFlagName) << ')';
-  const NonFiniteValue& bad = data.non_finite;
+  out << solver << " failed at t = " << t << " (" << flag << ')';
   if (bad.found) {
     out << ": "
         << (bad.in_state ? "f was called with non-finite y[" : "f returned non-finite dydt[")
         << bad.index << "] = " << bad.value << " at t = " << bad.t;
   }
-  if (!data.cvode_message.empty()) out << "; " << data.cvode_message;
+  if (!solver_message.empty()) out << "; " << solver_message;
   out << "; state y = " << format_state(y);
   throw SimulationError(out.str());
 }
 
-void add_statistics(void* cvode, OdeStatistics& total) {
-  long value = 0;
-  // The getters only fail on a null memory pointer, which cannot happen here.
-  CVodeGetNumSteps(cvode, &value);
-  total.steps += value;
-  CVodeGetNumRhsEvals(cvode, &value);
-  total.rhs_evaluations += value;
-  CVodeGetNumLinRhsEvals(cvode, &value);
-  total.rhs_evaluations += value;
-  CVodeGetNumLinSolvSetups(cvode, &value);
-  total.linear_solver_setups += value;
-  CVodeGetNumJacEvals(cvode, &value);
-  total.jacobian_evaluations += value;
-  CVodeGetNumErrTestFails(cvode, &value);
-  total.error_test_failures += value;
-  CVodeGetNumNonlinSolvIters(cvode, &value);
-  total.nonlinear_iterations += value;
-  CVodeGetNumNonlinSolvConvFails(cvode, &value);
-  total.nonlinear_convergence_failures += value;
-}
+}  // namespace ode_internal
 
-void validate(std::size_t dimension, const OdeRightHandSide& f, double t0,
-              std::span<const double> y0, std::span<const double> output_times,
-              std::span<const double> breakpoints, const OdeOptions& options) {
+namespace {
+
+using ode_internal::format_number;
+
+void validate_times(double t0, std::span<const double> output_times,
+                    std::span<const double> breakpoints) {
   auto fail = [](const std::string& what) { throw InputError("integrate_ode: " + what); };
-  if (dimension == 0) fail("dimension is 0");
-  if (dimension > static_cast<std::size_t>(std::numeric_limits<sunindextype>::max()))
-    fail("dimension too large");
-  if (!f) fail("the right-hand side function is empty");
-  if (y0.size() != dimension)
-    fail("y0 has " + std::to_string(y0.size()) + " entries, the dimension is " +
-         std::to_string(dimension));
   if (!std::isfinite(t0)) fail("t0 is not finite");
-  for (std::size_t i = 0; i < y0.size(); ++i)
-    if (!std::isfinite(y0[i])) fail("y0[" + std::to_string(i) + "] is not finite");
   if (output_times.empty()) fail("no output times");
   for (std::size_t i = 0; i < output_times.size(); ++i) {
     if (!std::isfinite(output_times[i]))
@@ -223,6 +98,10 @@ void validate(std::size_t dimension, const OdeRightHandSide& f, double t0,
     if (i > 0 && breakpoints[i] <= breakpoints[i - 1])
       fail("breakpoint " + std::to_string(i) + " does not increase");
   }
+}
+
+void validate_options(const OdeOptions& options) {
+  auto fail = [](const std::string& what) { throw InputError("integrate_ode: " + what); };
   const double rtol = options.relative_tolerance;
   const double atol = options.absolute_tolerance;
   if (!(rtol > 0.0 && rtol < 1.0)) fail("relative tolerance must be in (0, 1)");
@@ -230,110 +109,86 @@ void validate(std::size_t dimension, const OdeRightHandSide& f, double t0,
   if (options.max_steps_between_outputs <= 0) fail("max_steps_between_outputs must be positive");
   if (!(options.max_step >= 0.0 && std::isfinite(options.max_step)))
     fail("max_step must be >= 0 (0 = no limit) and finite");
-  if (options.method != OdeMethod::adams && options.method != OdeMethod::bdf)
-    fail("unknown method");
+  switch (options.method) {
+    case OdeMethod::adams:
+    case OdeMethod::bdf:
+    case OdeMethod::arkode_erk:
+    case OdeMethod::dop853:
+      break;
+    default:
+      fail("unknown method");
+  }
+  const int top_order = options.method == OdeMethod::bdf ? 5 : 12;
+  if (options.max_order < 0 || options.max_order > top_order)
+    fail("max_order must be 0 (default) or 1.." + std::to_string(top_order));
+  if (options.linear_solver_setup_frequency < 0 || options.jacobian_evaluation_frequency < 0)
+    fail("linear-solver setup and Jacobian frequencies must be >= 0 (0 = default)");
+  if (options.erk_table != ErkTable::dormand_prince_7_4_5 &&
+      options.erk_table != ErkTable::verner_8_5_6 && options.erk_table != ErkTable::fehlberg_13_7_8)
+    fail("unknown ERK table");
+}
+
+void validate(const ode_internal::OdeProblem& p) {
+  auto fail = [](const std::string& what) { throw InputError("integrate_ode: " + what); };
+  if (p.dimension == 0) fail("dimension is 0");
+  if (p.dimension > static_cast<std::size_t>(std::numeric_limits<long>::max()))
+    fail("dimension too large");
+  if (!*p.f) fail("the right-hand side function is empty");
+  if (p.y0.size() != p.dimension)
+    fail("y0 has " + std::to_string(p.y0.size()) + " entries, the dimension is " +
+         std::to_string(p.dimension));
+  for (std::size_t i = 0; i < p.y0.size(); ++i)
+    if (!std::isfinite(p.y0[i])) fail("y0[" + std::to_string(i) + "] is not finite");
+  validate_times(p.t0, p.output_times, p.breakpoints);
+  validate_options(*p.options);
 }
 
 }  // namespace
+
+std::string describe(const OdeOptions& options) {
+  switch (options.method) {
+    case OdeMethod::adams:
+    case OdeMethod::bdf: {
+      std::string name = options.method == OdeMethod::adams ? "cvode-adams" : "cvode-bdf";
+      if (options.nonlinear_solver == OdeNonlinearSolver::fixed_point) name += "-fixed-point";
+      if (options.max_order > 0) name += "-maxord" + std::to_string(options.max_order);
+      if (options.linear_solver_setup_frequency > 0)
+        name += "-lsetup" + std::to_string(options.linear_solver_setup_frequency);
+      if (options.jacobian_evaluation_frequency > 0)
+        name += "-jacfreq" + std::to_string(options.jacobian_evaluation_frequency);
+      return name;
+    }
+    case OdeMethod::arkode_erk:
+      switch (options.erk_table) {
+        case ErkTable::dormand_prince_7_4_5:
+          return "arkode-dormand-prince-7-4-5";
+        case ErkTable::verner_8_5_6:
+          return "arkode-verner-8-5-6";
+        case ErkTable::fehlberg_13_7_8:
+          return "arkode-fehlberg-13-7-8";
+      }
+      return "arkode-?";
+    case OdeMethod::dop853:
+      return "dop853";
+  }
+  return "?";
+}
 
 OdeStatistics integrate_ode(std::size_t dimension, const OdeRightHandSide& f, double t0,
                             std::span<const double> y0, std::span<const double> output_times,
                             std::span<const double> breakpoints, const OdeObserver& observer,
                             const OdeOptions& options) {
-  validate(dimension, f, t0, y0, output_times, breakpoints, options);
-
-  CallbackData data;
-  data.f = &f;
-  data.dimension = dimension;
-  const auto n = static_cast<sunindextype>(dimension);
-
-  SUNContext raw_context = nullptr;
-  if (SUNContext_Create(nullptr, &raw_context) != 0 || raw_context == nullptr)
-    throw SimulationError("CVODE setup: SUNContext_Create failed");
-  const ContextPtr context(raw_context);
-
-  // One vector serves as initial value (CVodeInit copies it), linear-solver template and output.
-  const VectorPtr y(N_VNew_Serial(n, context.get()));
-  if (!y) throw SimulationError("CVODE setup: N_VNew_Serial failed");
-  // Fused vector kernels (inherited by CVODE's clones): one loop instead of up to 13
-  // N_VLinearSum calls per interpolation at high Adams order; ~4% fewer instructions overall.
-  if (N_VEnableFusedOps_Serial(y.get(), SUNTRUE) != 0)
-    throw SimulationError("CVODE setup: N_VEnableFusedOps_Serial failed");
-  double* y_data = N_VGetArrayPointer(y.get());
-  std::copy(y0.begin(), y0.end(), y_data);
-  const std::span<const double> state(y_data, dimension);
-
-  const MatrixPtr matrix(SUNDenseMatrix(n, n, context.get()));
-  if (!matrix) throw SimulationError("CVODE setup: SUNDenseMatrix failed");
-  const LinearSolverPtr solver(SUNLinSol_Dense(y.get(), matrix.get(), context.get()));
-  if (!solver) throw SimulationError("CVODE setup: SUNLinSol_Dense failed");
-
-  // Declared before the CVODE memory so that it outlives it.
-  NonlinearSolverPtr fixed_point;
-  const CvodePtr cvode(
-      CVodeCreate(options.method == OdeMethod::bdf ? CV_BDF : CV_ADAMS, context.get()));
-  if (!cvode) throw SimulationError("CVODE setup: CVodeCreate failed");
-  void* const mem = cvode.get();
-  check_setup(CVodeSetErrHandlerFn(mem, error_handler, &data), "CVodeSetErrHandlerFn", data);
-  check_setup(CVodeInit(mem, rhs_callback, t0, y.get()), "CVodeInit", data);
-  check_setup(CVodeSetUserData(mem, &data), "CVodeSetUserData", data);
-  check_setup(CVodeSStolerances(mem, options.relative_tolerance, options.absolute_tolerance),
-              "CVodeSStolerances", data);
-  if (options.nonlinear_solver == OdeNonlinearSolver::fixed_point) {
-    // Non-stiff problems: no Jacobian, no linear solves; CVODE frees nothing it did not create.
-    fixed_point.reset(SUNNonlinSol_FixedPoint(y.get(), 0, context.get()));
-    if (!fixed_point) throw SimulationError("CVODE setup: SUNNonlinSol_FixedPoint failed");
-    check_setup(CVodeSetNonlinearSolver(mem, fixed_point.get()), "CVodeSetNonlinearSolver", data);
-  } else if (const int flag = CVodeSetLinearSolver(mem, solver.get(), matrix.get());
-             flag != CVLS_SUCCESS) {
-    throw SimulationError("CVODE setup: CVodeSetLinearSolver failed (" +
-                          flag_name(flag, CVodeGetLinReturnFlagName) + ")");
+  const ode_internal::OdeProblem problem{dimension,    &f,          t0,        y0,
+                                         output_times, breakpoints, &observer, &options};
+  validate(problem);
+  switch (options.method) {
+    case OdeMethod::arkode_erk:
+      return ode_internal::integrate_arkode_erk(problem);
+    case OdeMethod::dop853:
+      return ode_internal::integrate_dop853(problem);
+    default:
+      return ode_internal::integrate_cvode(problem);
   }
-  check_setup(CVodeSetMaxNumSteps(mem, options.max_steps_between_outputs), "CVodeSetMaxNumSteps",
-              data);
-  if (options.max_step > 0.0)
-    check_setup(CVodeSetMaxStep(mem, options.max_step), "CVodeSetMaxStep", data);
-
-  const double t_end = output_times.back();
-  // Times closer than this count as equal. CVODE refuses to step over shorter intervals
-  // (CV_TOO_CLOSE), so an output or breakpoint that close to the current time counts as reached.
-  const double tiny = 16.0 * std::numeric_limits<double>::epsilon() *
-                      std::max({std::abs(t0), std::abs(t_end), t_end - t0});
-  double t = t0;
-  std::size_t next_breakpoint = 0;
-  // Stops CVODE at the next breakpoint that matters, else at the end (never integrates past it).
-  auto set_stop_time = [&] {
-    while (next_breakpoint < breakpoints.size() && breakpoints[next_breakpoint] <= t + tiny)
-      ++next_breakpoint;
-    double stop = t_end;
-    if (next_breakpoint < breakpoints.size() && breakpoints[next_breakpoint] < t_end - tiny)
-      stop = breakpoints[next_breakpoint];
-    check_setup(CVodeSetStopTime(mem, stop), "CVodeSetStopTime", data);
-    data.segment_end = stop;
-    data.before_segment_end = std::nextafter(stop, -std::numeric_limits<double>::infinity());
-    return stop;
-  };
-  double stop = set_stop_time();
-
-  OdeStatistics statistics;
-  for (const double t_out : output_times) {
-    while (t_out - t > tiny) {
-      const int flag = CVode(mem, t_out, y.get(), &t, CV_NORMAL);
-      if (data.exception) std::rethrow_exception(data.exception);
-      if (flag < 0) throw_integration_error(flag, t, state, data);
-      if (stop < t_end && t >= stop - tiny) {
-        // At a breakpoint: restart so that no step or interpolant spans it.
-        add_statistics(mem, statistics);
-        check_setup(CVodeReInit(mem, t, y.get()), "CVodeReInit", data);
-        ++statistics.restarts;
-        stop = set_stop_time();
-      }
-      if (flag == CV_SUCCESS) break;  // t == t_out
-    }
-    if (observer) observer(t_out, state);
-  }
-  add_statistics(mem, statistics);
-  return statistics;
 }
 
 }  // namespace ctol

@@ -1,16 +1,28 @@
-// Generic ODE integration with SUNDIALS CVODE (dense Newton), for the closed-loop simulations.
-// The SUNDIALS types stay inside ode_integrator.cpp so users of this header need no SUNDIALS.
+// Generic ODE integration for the closed-loop simulations, with a run-time choice of method:
+// SUNDIALS CVODE (Adams or BDF, dense Newton or fixed point), SUNDIALS ARKODE explicit
+// Runge-Kutta, or the suite's own Dormand-Prince 8(5,3) with dense output (README, Performance,
+// compares them). The SUNDIALS types stay inside core/src so users of this header need none.
 #pragma once
 
 #include <cstddef>
 #include <functional>
 #include <span>
+#include <string>
 
 namespace ctol {
 
 enum class OdeMethod {
-  adams,  // non-stiff, high order: the usual choice for the smooth closed loops
-  bdf,    // stiff
+  adams,       // CVODE Adams-Moulton, orders 1-12: the figures' integrator
+  bdf,         // CVODE BDF, orders 1-5: stiff problems
+  arkode_erk,  // ARKODE ERKStep, explicit Runge-Kutta with the table OdeOptions::erk_table
+  dop853,      // Dormand-Prince 8(5,3), 7th-order dense output (Hairer, Norsett, Wanner, II.10)
+};
+
+// Explicit Runge-Kutta tables of ARKODE (stages_order_embedded order).
+enum class ErkTable {
+  dormand_prince_7_4_5,
+  verner_8_5_6,
+  fehlberg_13_7_8,
 };
 
 enum class OdeNonlinearSolver {
@@ -22,15 +34,24 @@ struct OdeOptions {
   double relative_tolerance = 1e-10;  // in (0, 1)
   double absolute_tolerance = 1e-12;  // > 0, so a component crossing zero keeps a finite weight
   OdeMethod method = OdeMethod::adams;
-  long max_steps_between_outputs = 100000;  // CVodeSetMaxNumSteps; > 0
-  double max_step = 0.0;                    // 0 = no limit
-  OdeNonlinearSolver nonlinear_solver = OdeNonlinearSolver::newton;
+  long max_steps_between_outputs = 100000;                           // CVodeSetMaxNumSteps; > 0
+  double max_step = 0.0;                                             // 0 = no limit
+  OdeNonlinearSolver nonlinear_solver = OdeNonlinearSolver::newton;  // CVODE only
+  // CVODE only; 0 keeps CVODE's default. max_order: 1-12 (Adams), 1-5 (BDF), default the maximum.
+  int max_order = 0;
+  long linear_solver_setup_frequency = 0;       // CVodeSetLSetupFrequency, steps; default 20
+  long jacobian_evaluation_frequency = 0;       // CVodeSetJacEvalFrequency, steps; default 51
+  ErkTable erk_table = ErkTable::verner_8_5_6;  // OdeMethod::arkode_erk only
 };
 
-// Summed over every restart at a breakpoint (CVODE resets its counters on CVodeReInit).
+// A short name of the method and its settings, e.g. "cvode-adams", "arkode-verner-8-5-6", "dop853".
+std::string describe(const OdeOptions& options);
+
+// Summed over every restart at a breakpoint (CVODE resets its counters on CVodeReInit). The
+// explicit methods have no linear solver, Jacobian or nonlinear iteration: those stay 0.
 struct OdeStatistics {
-  long steps = 0;
-  long rhs_evaluations = 0;  // every call of f, including the difference-quotient Jacobians
+  long steps = 0;            // accepted steps
+  long rhs_evaluations = 0;  // every call of f: difference-quotient Jacobians, dense output too
   long linear_solver_setups = 0;
   long jacobian_evaluations = 0;
   long error_test_failures = 0;
@@ -52,14 +73,15 @@ using OdeObserver = std::function<void(double t, std::span<const double> y)>;
 // (output_times[0] >= t0; if it equals t0 the observer sees y0). An empty observer is allowed.
 //
 // breakpoints (strictly increasing) are times where f is not smooth, e.g. a command whose second
-// derivative jumps. CVODE never steps across one: it stops there (CVodeSetStopTime) and restarts
-// (CVodeReInit). Breakpoints outside (t0, output_times.back()) are ignored. If f itself jumps at a
-// breakpoint tb, make f right-continuous (f(tb) = value after the jump, i.e. test `t >= tb`): the
-// restart evaluates f at tb, and the steps before it see times below tb (CVODE often ends the last
-// step exactly on tb; f is then called one ulp earlier; likewise at output_times.back()).
+// derivative jumps. No method steps across one: it stops there and restarts (CVODE:
+// CVodeSetStopTime and CVodeReInit; ARKODE likewise; DOP853 ends a step on it and starts anew).
+// Breakpoints outside (t0, output_times.back()) are ignored. If f itself jumps at a breakpoint tb,
+// make f right-continuous (f(tb) = value after the jump, i.e. test `t >= tb`): the restart
+// evaluates f at tb, and the steps before it see times below tb (a step ending exactly on tb calls
+// f one ulp earlier; likewise at output_times.back()).
 //
-// Throws InputError for bad arguments and SimulationError (with the time reached, the CVODE flag
-// and the state) when CVODE fails, including when f produces a non-finite value.
+// Throws InputError for bad arguments and SimulationError (with the time reached, the method's
+// flag and the state) when the integration fails, including when f produces a non-finite value.
 OdeStatistics integrate_ode(std::size_t dimension, const OdeRightHandSide& f, double t0,
                             std::span<const double> y0, std::span<const double> output_times,
                             std::span<const double> breakpoints, const OdeObserver& observer,

@@ -1,0 +1,88 @@
+#include "closed_loop_cases.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <stdexcept>
+
+namespace ctol::bench {
+
+const ScaledModel& dc8_model() {
+  static const ScaledModel m = scale(dc8_default());
+  return m;
+}
+
+std::string to_string(ClosedLoopCase c) {
+  return c == ClosedLoopCase::feedback_only ? "feedback_only" : "feedforward";
+}
+
+struct ClosedLoopRun::Parts {
+  std::unique_ptr<NoeManeuver> command;
+  std::unique_ptr<PitchReference> reference;
+  std::unique_ptr<TrackingController> controller;
+  State start;
+};
+
+ClosedLoopRun::ClosedLoopRun(ClosedLoopCase which) : parts_(std::make_unique<Parts>()) {
+  const ScaledModel& model = dc8_model();
+  Parts& p = *parts_;
+  if (which == ClosedLoopCase::feedback_only) {
+    p.command =
+        std::make_unique<NoeManeuver>(NoeParameters{.speed_mps = 130.0, .speed_before_mps = 100.0});
+    p.reference = std::make_unique<ConstantPitchReference>(trim_level_flight(model, 130.0).theta);
+    p.controller = std::make_unique<TrackingController>(
+        model, *p.command, printed_gains_feedback_only(), *p.reference);
+    p.start = trim_level_flight(model, 100.0).state;
+  } else {
+    p.command = std::make_unique<NoeManeuver>();
+    const InternalDynamics dynamics(model, *p.command, 130.0);
+    p.reference = std::make_unique<BoundedPitchReference>(invert_picard(dynamics));
+    p.controller = std::make_unique<TrackingController>(
+        model, *p.command, printed_gains_with_feedforward(), *p.reference);
+    p.start << 0.0, 130.0 / model.g, 0.0, 0.0, 0.0227, 0.0;
+  }
+}
+
+ClosedLoopRun::~ClosedLoopRun() = default;
+
+SimulationResult ClosedLoopRun::run(const OdeOptions& ode, double duration_s,
+                                    double output_step_s) const {
+  SimulationOptions options;
+  options.duration_s = duration_s;
+  options.output_step_s = output_step_s;
+  options.ode = ode;
+  return simulate_closed_loop(*parts_->controller, parts_->start, options);
+}
+
+std::vector<double> total_error(const SimulationResult& r) {
+  std::vector<double> e;
+  e.reserve(r.samples.size());
+  for (const TrajectorySample& s : r.samples) {
+    e.push_back(std::hypot(s.state[state_index::x] * r.g - s.command.x,
+                           s.state[state_index::z] * r.g - s.command.z));
+  }
+  return e;
+}
+
+double max_deviation(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) throw std::invalid_argument("max_deviation: grids differ");
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(a[i] - b[i]));
+  return worst;
+}
+
+double process_cpu_seconds() {
+  timespec now{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double load = -1.0;
+  in >> load;
+  return in ? load : -1.0;
+}
+
+}  // namespace ctol::bench

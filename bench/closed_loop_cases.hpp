@@ -1,0 +1,53 @@
+// The two 120 s closed-loop runs the benchmarks time: Fig 2 (feedback only, speed step 100 -> 130
+// m/s, printed gains, level trim at 100 m/s) and Fig 6 (feedforward + feedback, paper initial
+// state). Every use of simulate_closed_loop and TrackingController in bench/ is in
+// closed_loop_cases.cpp, so a change of that API is made there once.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ctol/ode_integrator.hpp"
+#include "ctol/simulation.hpp"
+#include "ctol/stable_inversion.hpp"
+
+namespace ctol::bench {
+
+const ScaledModel& dc8_model();
+
+enum class ClosedLoopCase {
+  feedback_only,  // experiments/fig2.cpp, printed gains
+  feedforward,    // experiments/fig6.cpp, paper_initial_state
+};
+std::string to_string(ClosedLoopCase c);
+
+// Everything one case needs, built once (the feedforward case runs the stable inversion here).
+class ClosedLoopRun {
+ public:
+  explicit ClosedLoopRun(ClosedLoopCase which);
+  ~ClosedLoopRun();
+  ClosedLoopRun(const ClosedLoopRun&) = delete;
+  ClosedLoopRun& operator=(const ClosedLoopRun&) = delete;
+
+  SimulationResult run(const OdeOptions& ode, double duration_s = 120.0,
+                       double output_step_s = 0.01) const;
+
+ private:
+  struct Parts;
+  std::unique_ptr<Parts> parts_;
+};
+
+// The total error sqrt(e_X^2 + e_Z^2) (m) at every output sample.
+std::vector<double> total_error(const SimulationResult& result);
+
+// max |a_i - b_i| over two total-error trajectories on the same grid.
+double max_deviation(const std::vector<double>& a, const std::vector<double>& b);
+
+// CPU time of this process, seconds (timings of one process, interleaved: README, Performance).
+double process_cpu_seconds();
+
+// The 1-minute load average from /proc/loadavg (-1 if unreadable).
+double load_average();
+
+}  // namespace ctol::bench
