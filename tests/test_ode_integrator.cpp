@@ -117,15 +117,42 @@ struct SixStateSystem {
 
 // BDF (order <= 5) takes ~5x the steps of Adams on these smooth oscillatory problems and its global
 // error at rtol 1e-10 reaches 3e-8 to 6e-8 over 10 s to 30 s, so it gets one decade more.
+// ARKODE's outputs between steps come from its interpolant of degree <= 5; it gets one decade more.
 OdeOptions options_for(OdeMethod method) {
   OdeOptions options;
   options.method = method;
   if (method == OdeMethod::bdf) options.relative_tolerance = 1e-11;
+  if (method == OdeMethod::arkode_erk) options.relative_tolerance = 1e-11;
   return options;
 }
 
 const char* method_name(OdeMethod method) {
-  return method == OdeMethod::adams ? "adams" : "bdf";
+  switch (method) {
+    case OdeMethod::adams:
+      return "adams";
+    case OdeMethod::bdf:
+      return "bdf";
+    case OdeMethod::arkode_erk:
+      return "arkode_erk";
+    case OdeMethod::dop853:
+      return "dop853";
+  }
+  return "?";
+}
+
+// What a failure message of each method starts with, and its flag for a failing f.
+std::string failure_prefix(OdeMethod method) {
+  if (method == OdeMethod::arkode_erk) return "ARKODE failed at t = ";
+  if (method == OdeMethod::dop853) return "DOP853 failed at t = ";
+  return "CVODE failed at t = ";
+}
+std::string rhs_failure_flag(OdeMethod method) {
+  if (method == OdeMethod::arkode_erk) return "ARK_RHSFUNC_FAIL";
+  if (method == OdeMethod::dop853) return "RHS_NONFINITE";
+  return "CV_RHSFUNC_FAIL";
+}
+bool is_cvode(OdeMethod method) {
+  return method == OdeMethod::adams || method == OdeMethod::bdf;
 }
 
 // The number after the first occurrence of `key` in `text` (NaN if absent).
@@ -142,7 +169,8 @@ struct ProbeError : std::runtime_error {
 }  // namespace
 
 TEST_CASE("ode: damped oscillator matches the closed form", "[ode]") {
-  const OdeMethod method = GENERATE(OdeMethod::adams, OdeMethod::bdf);
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
   INFO(method_name(method));
   const double w = 2.0, zeta = 0.1, t0 = 2.0;  // t0 != 0 so the shift is exercised
   const std::vector<double> y0{1.0, -0.5};
@@ -166,7 +194,8 @@ TEST_CASE("ode: damped oscillator matches the closed form", "[ode]") {
 }
 
 TEST_CASE("ode: forced linear system matches the closed form", "[ode]") {
-  const OdeMethod method = GENERATE(OdeMethod::adams, OdeMethod::bdf);
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
   INFO(method_name(method));
   // x1'' = -w^2 x1 + F cos(W t) from rest; x3' = -a x3 + sin(W t).
   const double w = 3.0, big_w = 1.3, force = 2.0, a = 0.8, x30 = 0.4;
@@ -192,7 +221,8 @@ TEST_CASE("ode: forced linear system matches the closed form", "[ode]") {
 }
 
 TEST_CASE("ode: 6-state system over 120 s at 12000 outputs matches the closed form", "[ode]") {
-  const OdeMethod method = GENERATE(OdeMethod::adams, OdeMethod::bdf);
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
   INFO(method_name(method));
   const SixStateSystem system;
   auto f = [&](double, std::span<const double> y, std::span<double> dydt) { system.rhs(y, dydt); };
@@ -208,7 +238,8 @@ TEST_CASE("ode: 6-state system over 120 s at 12000 outputs matches the closed fo
 }
 
 TEST_CASE("ode: a jump in f at a breakpoint matches the closed form", "[ode]") {
-  const OdeMethod method = GENERATE(OdeMethod::adams, OdeMethod::bdf);
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
   // On the output grid, and between two outputs.
   const double jump = GENERATE(1.0, 1.005);
   INFO(method_name(method) << ", jump at " << jump);
@@ -251,6 +282,9 @@ TEST_CASE("ode: a jump in f at a breakpoint matches the closed form", "[ode]") {
 }
 
 TEST_CASE("ode: only breakpoints inside (t0, last output) restart the integrator", "[ode]") {
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
+  INFO(method_name(method));
   auto f = [](double t, std::span<const double>, std::span<double> dydt) {
     dydt[0] = std::floor(t);  // jumps at every integer; y = sum over whole units
   };
@@ -260,12 +294,16 @@ TEST_CASE("ode: only breakpoints inside (t0, last output) restart the integrator
   const std::vector<double> breakpoints{-1.0, 0.0, 1.0, 2.0, 3.0, 10.0};
   double y_end = std::numeric_limits<double>::quiet_NaN();
   auto observer = [&](double, std::span<const double> y) { y_end = y[0]; };
-  const auto stats = ctol::integrate_ode(1, f, 0.0, y0, times, breakpoints, observer);
+  const auto stats =
+      ctol::integrate_ode(1, f, 0.0, y0, times, breakpoints, observer, options_for(method));
   CHECK(stats.restarts == 2);
   CHECK(y_end == Approx(0.0 + 1.0 + 2.0).epsilon(1e-12));
 }
 
-TEST_CASE("ode: times within roundoff of a breakpoint do not upset CVODE", "[ode]") {
+TEST_CASE("ode: times within roundoff of a breakpoint do not upset the integrator", "[ode]") {
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
+  INFO(method_name(method));
   auto f = [](double t, std::span<const double>, std::span<double> dydt) {
     dydt[0] = t >= 1.0 ? 1.0 : 0.0;
   };
@@ -278,7 +316,8 @@ TEST_CASE("ode: times within roundoff of a breakpoint do not upset CVODE", "[ode
     seen.push_back(t);
     seen.push_back(y[0]);
   };
-  REQUIRE_NOTHROW(ctol::integrate_ode(1, f, 0.0, y0, times, breakpoints, observer));
+  REQUIRE_NOTHROW(
+      ctol::integrate_ode(1, f, 0.0, y0, times, breakpoints, observer, options_for(method)));
   REQUIRE(seen.size() == 8);
   CHECK(seen[4] == just_after_one);
   CHECK(seen[5] == Approx(0.0).margin(1e-12));
@@ -286,7 +325,8 @@ TEST_CASE("ode: times within roundoff of a breakpoint do not upset CVODE", "[ode
 }
 
 TEST_CASE("ode: statistics count every call of f, summed over restarts", "[ode]") {
-  const OdeMethod method = GENERATE(OdeMethod::adams, OdeMethod::bdf);
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
   INFO(method_name(method));
   long calls = 0;
   auto f = [&](double t, std::span<const double> y, std::span<double> dydt) {
@@ -301,23 +341,31 @@ TEST_CASE("ode: statistics count every call of f, summed over restarts", "[ode]"
   CHECK(stats.rhs_evaluations == calls);
   CHECK(stats.restarts == 2);
   CHECK(stats.steps > 0);
-  CHECK(stats.nonlinear_iterations >= stats.steps);
-  CHECK(stats.linear_solver_setups > 0);  // Newton with the dense solver, Adams included
-  CHECK(stats.jacobian_evaluations > 0);  // by difference quotients
+  if (is_cvode(method)) {
+    CHECK(stats.nonlinear_iterations >= stats.steps);
+    CHECK(stats.linear_solver_setups > 0);  // Newton with the dense solver, Adams included
+    CHECK(stats.jacobian_evaluations > 0);  // by difference quotients
+  } else {
+    CHECK(stats.jacobian_evaluations == 0);  // explicit: f only
+  }
 }
 
 TEST_CASE("ode: max_step bounds the step size", "[ode]") {
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
+  INFO(method_name(method));
   auto f = [](double, std::span<const double> y, std::span<double> dydt) { dydt[0] = -y[0]; };
   const std::vector<double> y0{1.0};
   const std::vector<double> times{0.0, 1.0};
-  OdeOptions options;
+  OdeOptions options = options_for(method);
   options.max_step = 1e-3;
   const auto stats = ctol::integrate_ode(1, f, 0.0, y0, times, {}, {}, options);
   CHECK(stats.steps >= 1000);
 }
 
 TEST_CASE("ode: an exception thrown in f comes out unchanged", "[ode]") {
-  const OdeMethod method = GENERATE(OdeMethod::adams, OdeMethod::bdf);
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
   INFO(method_name(method));
   auto f = [](double t, std::span<const double> y, std::span<double> dydt) {
     if (t >= 0.5) throw ProbeError("probe at t >= 0.5");
@@ -337,6 +385,9 @@ TEST_CASE("ode: an exception thrown in f comes out unchanged", "[ode]") {
 }
 
 TEST_CASE("ode: an observer that throws stops the run", "[ode]") {
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
+  INFO(method_name(method));
   long calls_at_throw = -1;
   long calls = 0;
   auto f = [&](double, std::span<const double> y, std::span<double> dydt) {
@@ -352,14 +403,16 @@ TEST_CASE("ode: an observer that throws stops the run", "[ode]") {
     }
   };
   const std::vector<double> y0{1.0};
-  CHECK_THROWS_AS(ctol::integrate_ode(1, f, 0.0, y0, output_grid(0.0, 0.1, 10), {}, observer),
+  CHECK_THROWS_AS(ctol::integrate_ode(1, f, 0.0, y0, output_grid(0.0, 0.1, 10), {}, observer,
+                                      options_for(method)),
                   ProbeError);
   CHECK(observed == 4);  // 0, 0.1, 0.2, 0.3
   CHECK(calls == calls_at_throw);
 }
 
 TEST_CASE("ode: a NaN from f is a SimulationError naming the time", "[ode]") {
-  const OdeMethod method = GENERATE(OdeMethod::adams, OdeMethod::bdf);
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
   INFO(method_name(method));
   auto f = [](double t, std::span<const double> y, std::span<double> dydt) {
     dydt[0] = -y[0];
@@ -376,8 +429,8 @@ TEST_CASE("ode: a NaN from f is a SimulationError naming the time", "[ode]") {
     } catch (const ctol::SimulationError& e) {
       const std::string message = e.what();
       INFO(message);
-      CHECK(number_after(message, "CVODE failed at t = ") == 0.5);
-      CHECK_THAT(message, Catch::Matchers::Contains("(CV_"));
+      CHECK(number_after(message, failure_prefix(method)) == 0.5);
+      if (is_cvode(method)) CHECK_THAT(message, Catch::Matchers::Contains("(CV_"));
       CHECK_THAT(message, Catch::Matchers::Contains("non-finite dydt[1] = nan at t = 0.5"));
       CHECK_THAT(message, Catch::Matchers::Contains("state y = [0.606530659"));  // e^-0.5
     }
@@ -389,39 +442,50 @@ TEST_CASE("ode: a NaN from f is a SimulationError naming the time", "[ode]") {
     } catch (const ctol::SimulationError& e) {
       const std::string message = e.what();
       INFO(message);
-      const double reached = number_after(message, "CVODE failed at t = ");
+      const double reached = number_after(message, failure_prefix(method));
       CHECK(reached > 0.3);
-      CHECK(reached <= 0.5);
-      CHECK_THAT(message, Catch::Matchers::Contains("CV_RHSFUNC_FAIL"));
+      // ARKODE reports the time of the failing stage, t_n + c_i h, which may lie past 0.5.
+      CHECK(reached <= (method == OdeMethod::arkode_erk ? 0.51 : 0.5));
+      CHECK_THAT(message, Catch::Matchers::Contains(rhs_failure_flag(method)));
       CHECK(number_after(message, "nan at t = ") >= 0.5);
     }
   }
 }
 
 TEST_CASE("ode: an entry of dydt left unwritten is a SimulationError", "[ode]") {
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
+  INFO(method_name(method));
   auto f = [](double, std::span<const double> y, std::span<double> dydt) { dydt[0] = -y[0]; };
   const std::vector<double> y0{1.0, 1.0};
   const std::vector<double> times{0.0, 1.0};
-  CHECK_THROWS_WITH(ctol::integrate_ode(2, f, 0.0, y0, times, {}, {}),
+  CHECK_THROWS_WITH(ctol::integrate_ode(2, f, 0.0, y0, times, {}, {}, options_for(method)),
                     Catch::Matchers::Contains("dydt[1] = nan"));
 }
 
 TEST_CASE("ode: a finite-time blow-up is a SimulationError", "[ode]") {
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
+  INFO(method_name(method));
   // y' = y^2, y(0) = 1: y = 1 / (1 - t) escapes at t = 1.
   auto f = [](double, std::span<const double> y, std::span<double> dydt) { dydt[0] = y[0] * y[0]; };
   const std::vector<double> y0{1.0};
   const std::vector<double> times{0.0, 2.0};
-  CHECK_THROWS_AS(ctol::integrate_ode(1, f, 0.0, y0, times, {}, {}), ctol::SimulationError);
+  CHECK_THROWS_AS(ctol::integrate_ode(1, f, 0.0, y0, times, {}, {}, options_for(method)),
+                  ctol::SimulationError);
 }
 
 TEST_CASE("ode: too many steps between outputs is a SimulationError with the state", "[ode]") {
+  const OdeMethod method =
+      GENERATE(OdeMethod::adams, OdeMethod::bdf, OdeMethod::arkode_erk, OdeMethod::dop853);
+  INFO(method_name(method));
   auto f = [](double, std::span<const double> y, std::span<double> dydt) {
     dydt[0] = y[1];
     dydt[1] = -y[0];
   };
   const std::vector<double> y0{1.0, 0.0};
   const std::vector<double> times{0.0, 100.0};
-  OdeOptions options;
+  OdeOptions options = options_for(method);
   options.max_steps_between_outputs = 5;
   try {
     ctol::integrate_ode(2, f, 0.0, y0, times, {}, {}, options);
@@ -429,9 +493,9 @@ TEST_CASE("ode: too many steps between outputs is a SimulationError with the sta
   } catch (const ctol::SimulationError& e) {
     const std::string message = e.what();
     INFO(message);
-    CHECK_THAT(message, Catch::Matchers::Contains("CV_TOO_MUCH_WORK"));
+    CHECK_THAT(message, Catch::Matchers::Contains("TOO_MUCH_WORK"));
     CHECK_THAT(message, Catch::Matchers::Contains("state y = ["));
-    const double reached = number_after(message, "CVODE failed at t = ");
+    const double reached = number_after(message, failure_prefix(method));
     CHECK(reached > 0.0);
     CHECK(reached < 100.0);
   }
@@ -484,4 +548,127 @@ TEST_CASE("ode: bad inputs are InputErrors", "[ode]") {
                     Catch::Matchers::Contains("y0 has 1 entries, the dimension is 2"));
   // And a good call after all that still works.
   CHECK_NOTHROW(with([](OdeOptions&) {}));
+}
+
+TEST_CASE("ode: every ARKODE table matches the closed form", "[ode]") {
+  const ctol::ErkTable table =
+      GENERATE(ctol::ErkTable::dormand_prince_7_4_5, ctol::ErkTable::fehlberg_13_7_8);
+  OdeOptions options = options_for(OdeMethod::arkode_erk);
+  options.erk_table = table;
+  INFO(ctol::describe(options));
+  const SixStateSystem system;
+  auto f = [&](double, std::span<const double> y, std::span<double> dydt) { system.rhs(y, dydt); };
+  const auto y0 = system.initial_state();
+  const auto times = output_grid(0.0, 0.01, 3000);
+  WeightedError error;
+  auto observer = [&](double t, std::span<const double> y) { error.add(t, y, system.exact(t)); };
+  ctol::integrate_ode(SixStateSystem::n, f, 0.0, y0, times, {}, observer, options);
+  require_matched(error, static_cast<int>(times.size()));
+}
+
+TEST_CASE("ode: DOP853 dense output between its steps matches the closed form", "[ode]") {
+  // Outputs 100x denser than the steps, so nearly every output comes from the 7th-order
+  // interpolant; the dimension 2 takes the general (dynamic-size) path, 6 the fixed-size one.
+  const double w = 1.7, zeta = 0.03;
+  const std::vector<double> y0{0.4, 1.1};
+  auto f = [&](double, std::span<const double> y, std::span<double> dydt) {
+    dydt[0] = y[1];
+    dydt[1] = -w * w * y[0] - 2.0 * zeta * w * y[1];
+  };
+  const auto times = output_grid(0.0, 0.001, 20000);
+  WeightedError error;
+  auto observer = [&](double t, std::span<const double> y) {
+    error.add(t, y, damped_oscillator(w, zeta, y0[0], y0[1], t));
+  };
+  const auto stats =
+      ctol::integrate_ode(2, f, 0.0, y0, times, {}, observer, options_for(OdeMethod::dop853));
+  require_matched(error, static_cast<int>(times.size()));
+  INFO("steps " << stats.steps);
+  CHECK(stats.steps * 20 < static_cast<long>(times.size()));
+}
+
+TEST_CASE("ode: DOP853 converges like an 8th-order method", "[ode]") {
+  // The global error at the end of 20 s of the damped oscillator falls by about 10^(8/8) = 10x per
+  // decade of tolerance (Hairer's step control gives error ~ tol); at least 30x over 3 decades.
+  const double w = 2.0, zeta = 0.1;
+  const std::vector<double> y0{1.0, -0.5};
+  auto f = [&](double, std::span<const double> y, std::span<double> dydt) {
+    dydt[0] = y[1];
+    dydt[1] = -w * w * y[0] - 2.0 * zeta * w * y[1];
+  };
+  const std::vector<double> times{0.0, 20.0};
+  auto end_error = [&](double rtol) {
+    OdeOptions options = options_for(OdeMethod::dop853);
+    options.relative_tolerance = rtol;
+    options.absolute_tolerance = rtol;
+    double y_end = 0.0;
+    auto observer = [&](double, std::span<const double> y) { y_end = y[0]; };
+    ctol::integrate_ode(2, f, 0.0, y0, times, {}, observer, options);
+    return std::abs(y_end - damped_oscillator(w, zeta, y0[0], y0[1], 20.0)[0]);
+  };
+  const double loose = end_error(1e-6), tight = end_error(1e-9);
+  INFO("error at rtol 1e-6: " << loose << ", at 1e-9: " << tight);
+  CHECK(tight < 1e-8);
+  CHECK(loose > 30.0 * tight);
+}
+
+TEST_CASE("ode: CVODE order and setup options keep the closed form", "[ode]") {
+  OdeOptions options;
+  options.max_order = GENERATE(1, 5, 12);
+  options.linear_solver_setup_frequency = GENERATE(0, 1, 50);
+  options.jacobian_evaluation_frequency = GENERATE(0, 200);
+  if (options.max_order == 1) options.relative_tolerance = 1e-12;  // backward Euler-like: slow
+  INFO(ctol::describe(options));
+  const double w = 2.0, zeta = 0.1;
+  const std::vector<double> y0{1.0, -0.5};
+  auto f = [&](double, std::span<const double> y, std::span<double> dydt) {
+    dydt[0] = y[1];
+    dydt[1] = -w * w * y[0] - 2.0 * zeta * w * y[1];
+  };
+  const auto times = output_grid(0.0, 0.01, options.max_order == 1 ? 100 : 1000);
+  WeightedError error;
+  if (options.max_order == 1) error.rtol = error.atol = 1e-6;  // first order: the loosest check
+  auto observer = [&](double t, std::span<const double> y) {
+    error.add(t, y, damped_oscillator(w, zeta, y0[0], y0[1], t));
+  };
+  ctol::integrate_ode(2, f, 0.0, y0, times, {}, observer, options);
+  require_matched(error, static_cast<int>(times.size()));
+}
+
+TEST_CASE("ode: method options are checked and named", "[ode]") {
+  auto f = [](double, std::span<const double> y, std::span<double> dydt) { dydt[0] = -y[0]; };
+  const std::vector<double> y0{1.0};
+  const std::vector<double> times{0.0, 1.0};
+  auto with = [&](auto change) {
+    OdeOptions options;
+    change(options);
+    return ctol::integrate_ode(1, f, 0.0, y0, times, {}, {}, options);
+  };
+  using ctol::InputError;
+  CHECK_THROWS_AS(with([](OdeOptions& o) { o.max_order = 13; }), InputError);
+  CHECK_THROWS_AS(with([](OdeOptions& o) { o.max_order = -1; }), InputError);
+  CHECK_THROWS_AS(with([](OdeOptions& o) {
+                    o.method = OdeMethod::bdf;
+                    o.max_order = 6;
+                  }),
+                  InputError);
+  CHECK_THROWS_AS(with([](OdeOptions& o) { o.linear_solver_setup_frequency = -1; }), InputError);
+  CHECK_THROWS_AS(with([](OdeOptions& o) { o.jacobian_evaluation_frequency = -1; }), InputError);
+  CHECK_THROWS_AS(with([](OdeOptions& o) { o.method = static_cast<OdeMethod>(99); }), InputError);
+  CHECK_THROWS_AS(with([](OdeOptions& o) {
+                    o.method = OdeMethod::arkode_erk;
+                    o.erk_table = static_cast<ctol::ErkTable>(99);
+                  }),
+                  InputError);
+
+  OdeOptions options;
+  CHECK(ctol::describe(options) == "cvode-adams");
+  options.max_order = 6;
+  options.linear_solver_setup_frequency = 50;
+  CHECK(ctol::describe(options) == "cvode-adams-maxord6-lsetup50");
+  options.method = OdeMethod::arkode_erk;
+  options.erk_table = ctol::ErkTable::fehlberg_13_7_8;
+  CHECK(ctol::describe(options) == "arkode-fehlberg-13-7-8");
+  options.method = OdeMethod::dop853;
+  CHECK(ctol::describe(options) == "dop853");
 }

@@ -152,14 +152,19 @@ class Dop853 {
   // f at (t, y) into dydt, with the checks and the left limit at the segment end of the CVODE path.
   void evaluate(double t, const Vector& y, Vector& dydt) {
     const auto size = static_cast<std::size_t>(n_);
-    if (!check_finite(std::span<const double>(y.data(), size), true, t, bad_))
+    // allFinite is one vectorised pass; the index is looked for only on failure.
+    if (!y.allFinite()) {
+      check_finite(std::span<const double>(y.data(), size), true, t, bad_);
       fail("RHS_NONFINITE", "");
+    }
     const double t_f = t >= segment_end_ ? before_segment_end_ : t;
-    dydt.setConstant(n_, std::numeric_limits<double>::quiet_NaN());
+    dydt.setConstant(n_, std::numeric_limits<double>::quiet_NaN());  // unwritten entries show
     ++statistics_.rhs_evaluations;
     (*p_.f)(t_f, std::span<const double>(y.data(), size), std::span<double>(dydt.data(), size));
-    if (!check_finite(std::span<const double>(dydt.data(), size), false, t, bad_))
+    if (!dydt.allFinite()) {
+      check_finite(std::span<const double>(dydt.data(), size), false, t, bad_);
       fail("RHS_NONFINITE", "");
+    }
   }
 
   [[noreturn]] void fail(const char* flag, const std::string& message) const {

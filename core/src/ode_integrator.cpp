@@ -124,7 +124,7 @@ void validate_options(const OdeOptions& options) {
   if (options.linear_solver_setup_frequency < 0 || options.jacobian_evaluation_frequency < 0)
     fail("linear-solver setup and Jacobian frequencies must be >= 0 (0 = default)");
   if (options.erk_table != ErkTable::dormand_prince_7_4_5 &&
-      options.erk_table != ErkTable::verner_8_5_6 && options.erk_table != ErkTable::fehlberg_13_7_8)
+      options.erk_table != ErkTable::fehlberg_13_7_8)
     fail("unknown ERK table");
 }
 
@@ -162,8 +162,6 @@ std::string describe(const OdeOptions& options) {
       switch (options.erk_table) {
         case ErkTable::dormand_prince_7_4_5:
           return "arkode-dormand-prince-7-4-5";
-        case ErkTable::verner_8_5_6:
-          return "arkode-verner-8-5-6";
         case ErkTable::fehlberg_13_7_8:
           return "arkode-fehlberg-13-7-8";
       }

@@ -275,15 +275,7 @@ struct ArkodeRun {
 };
 
 ARKODE_ERKTableID erk_table_id(ErkTable table) {
-  switch (table) {
-    case ErkTable::dormand_prince_7_4_5:
-      return ARKODE_DORMAND_PRINCE_7_4_5;
-    case ErkTable::fehlberg_13_7_8:
-      return ARKODE_FEHLBERG_13_7_8;
-    case ErkTable::verner_8_5_6:
-      break;
-  }
-  return ARKODE_VERNER_8_5_6;
+  return table == ErkTable::fehlberg_13_7_8 ? ARKODE_FEHLBERG_13_7_8 : ARKODE_DORMAND_PRINCE_7_4_5;
 }
 
 void check_arkode(int flag, const char* call, const CallbackData& data) {
@@ -319,6 +311,10 @@ void create_erkstep(const OdeProblem& p, ArkodeRun& run) {
                "ERKStepSetMaxNumSteps", data);
   if (options.max_step > 0.0)
     check_arkode(ERKStepSetMaxStep(mem, options.max_step), "ERKStepSetMaxStep", data);
+  // Outputs between steps come from ARKODE's Hermite interpolant, at most of degree 5: below the
+  // order of the 8th-order tables, so it sets the accuracy at tight tolerances (README).
+  check_arkode(ERKStepSetInterpolantDegree(mem, ARK_INTERP_MAX_DEGREE),
+               "ERKStepSetInterpolantDegree", data);
 }
 
 void set_erk_stop_time(ArkodeRun& run, double stop) {
@@ -351,6 +347,8 @@ OdeStatistics integrate_erk_segments(const OdeProblem& p, ArkodeRun& run) {
       const int flag = ERKStepEvolve(mem, t_out, run.y.get(), &t, ARK_NORMAL);
       if (run.data.exception) std::rethrow_exception(run.data.exception);
       if (flag < 0) {
+        // ARKODE returns the time of the failed attempt (t_n + c_i h of the failing stage);
+        // the state is that of the last step.
         throw_integration_error("ARKODE", t, flag_name(flag, ERKStepGetReturnFlagName),
                                 run.data.non_finite, run.data.cvode_message, state);
       }

@@ -18,10 +18,11 @@ enum class OdeMethod {
   dop853,      // Dormand-Prince 8(5,3), 7th-order dense output (Hairer, Norsett, Wanner, II.10)
 };
 
-// Explicit Runge-Kutta tables of ARKODE (stages_order_embedded order).
+// Explicit Runge-Kutta tables of ARKODE (stages, embedded order, order). ARKODE's Verner 8-5-6 is
+// left out: with SUNDIALS 6.4 its global error grew with time on the closed-form tests (a forced
+// oscillator: 2.5e-8 at rtol 1e-13, more steps at rtol 1e-12 than at 1e-13).
 enum class ErkTable {
   dormand_prince_7_4_5,
-  verner_8_5_6,
   fehlberg_13_7_8,
 };
 
@@ -39,12 +40,13 @@ struct OdeOptions {
   OdeNonlinearSolver nonlinear_solver = OdeNonlinearSolver::newton;  // CVODE only
   // CVODE only; 0 keeps CVODE's default. max_order: 1-12 (Adams), 1-5 (BDF), default the maximum.
   int max_order = 0;
-  long linear_solver_setup_frequency = 0;       // CVodeSetLSetupFrequency, steps; default 20
-  long jacobian_evaluation_frequency = 0;       // CVodeSetJacEvalFrequency, steps; default 51
-  ErkTable erk_table = ErkTable::verner_8_5_6;  // OdeMethod::arkode_erk only
+  long linear_solver_setup_frequency = 0;  // CVodeSetLSetupFrequency, steps; default 20
+  long jacobian_evaluation_frequency = 0;  // CVodeSetJacEvalFrequency, steps; default 51
+  ErkTable erk_table = ErkTable::dormand_prince_7_4_5;  // OdeMethod::arkode_erk only
 };
 
-// A short name of the method and its settings, e.g. "cvode-adams", "arkode-verner-8-5-6", "dop853".
+// A short name of the method and its settings, e.g. "cvode-adams", "arkode-dormand-prince-7-4-5",
+// "dop853".
 std::string describe(const OdeOptions& options);
 
 // Summed over every restart at a breakpoint (CVODE resets its counters on CVodeReInit). The
