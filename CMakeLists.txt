@@ -76,12 +76,18 @@ endforeach()
 
 # ---- benchmarks -----------------------------------------------------------------------------
 if(CTOL_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench)
-  file(GLOB CTOL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
-  if(CTOL_BENCH_SOURCES)
-    find_package(benchmark REQUIRED)
-    add_executable(ctol_bench ${CTOL_BENCH_SOURCES})
-    target_link_libraries(ctol_bench PRIVATE ctol::core benchmark::benchmark)
-    # Run once with a minimal time so no benchmark rots.
-    add_test(NAME smoke.ctol_bench COMMAND ctol_bench --benchmark_min_time=0.000001)
-  endif()
+  find_package(benchmark REQUIRED)
+  # The closed-loop cases shared by the benchmark programs (the one place that calls the
+  # simulation API).
+  add_library(ctol_bench_cases STATIC ${CMAKE_CURRENT_SOURCE_DIR}/bench/closed_loop_cases.cpp)
+  target_link_libraries(ctol_bench_cases PUBLIC ctol::core)
+  target_include_directories(ctol_bench_cases PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+  add_executable(ctol_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_ctol.cpp)
+  target_link_libraries(ctol_bench PRIVATE ctol_bench_cases benchmark::benchmark)
+  add_executable(ctol_work_precision ${CMAKE_CURRENT_SOURCE_DIR}/bench/work_precision.cpp)
+  target_link_libraries(ctol_work_precision PRIVATE ctol_bench_cases)
+  add_executable(ctol_peer_values ${CMAKE_CURRENT_SOURCE_DIR}/bench/peer/peer_values.cpp)
+  target_link_libraries(ctol_peer_values PRIVATE ctol_bench_cases)
+  # Run once with a minimal time so no benchmark rots.
+  add_test(NAME smoke.ctol_bench COMMAND ctol_bench --benchmark_min_time=0.000001)
 endif()

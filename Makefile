@@ -8,7 +8,7 @@ RESULTS    := $(BUILD)/results
 FIGURES    := $(BUILD)/figures
 GNUPLOT    := gnuplot -e "results='$(RESULTS)'; figures='$(FIGURES)'"
 
-.PHONY: all deps configure build test test-sanitize figures check bench clean \
+.PHONY: all deps configure build test test-sanitize figures check bench bench-peer clean \
         model gains fig2 fig3 fig5 fig6 fig7 format
 
 all: build
@@ -74,14 +74,38 @@ check: build
 	@for program in model gains $(FIGURE_PROGRAMS); do $(BUILD)/$$program > /dev/null || exit 1; done
 	$(BUILD)/check --paper paper_figures/paper_values.json --results $(RESULTS)
 
+# Google Benchmark timings (repetitions interleaved at random, medians), then the work-precision
+# data and diagram (build/figures/work_precision.png, .svg).
+BENCH_FLAGS ?= --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true \
+               --benchmark_report_aggregates_only=true --benchmark_min_time=0.2
+
 bench: build
-	@if [ -x $(BUILD)/ctol_bench ]; then \
-	  $(BUILD)/ctol_bench --benchmark_out=$(RESULTS)/bench.json --benchmark_out_format=json; \
-	else echo "bench: nothing yet"; fi
+	@mkdir -p $(RESULTS) $(FIGURES)
+	@uptime
+	$(BUILD)/ctol_bench $(BENCH_FLAGS) --benchmark_out=$(RESULTS)/bench.json --benchmark_out_format=json
+	$(BUILD)/ctol_work_precision $(RESULTS) 5
+	$(GNUPLOT) bench/work_precision.gp
+	@uptime
+
+# The SciPy peer (Debian python3-scipy, installed only for this target) against the suite, both
+# measured in this one run: build/results/bench_peer.json.
+PEER_FILTER := ^(BM_ControlTransform|BM_CareLqr4x4|BM_StableInversionNoe|BM_FeedbackOnlyRun120s|BM_FeedbackOnlyRun120sMethod/dop853_equal_accuracy)$$
+
+bench-peer: build
+	@scripts/install-peer-deps.sh
+	@mkdir -p $(RESULTS)/peer
+	@uptime
+	$(BUILD)/ctol_peer_values $(RESULTS)/peer
+	$(BUILD)/ctol_bench --benchmark_filter='$(PEER_FILTER)' $(BENCH_FLAGS) \
+	  --benchmark_out=$(RESULTS)/peer/bench_cpp.json --benchmark_out_format=json
+	/usr/bin/python3 bench/peer/peer.py --inputs $(RESULTS)/peer/peer_inputs.json \
+	  --reference $(RESULTS)/peer/peer_reference_feedback_only.csv \
+	  --cpp $(RESULTS)/peer/bench_cpp.json --out $(RESULTS)/bench_peer.json
+	@uptime
 
 format:
 	clang-format -i core/include/ctol/*.hpp core/src/*.cpp experiments/*.cpp experiments/*.hpp \
-	  tests/*.cpp $(wildcard bench/*.cpp)
+	  tests/*.cpp $(wildcard bench/*.cpp bench/*.hpp bench/peer/*.cpp)
 
 clean:
 	rm -rf $(BUILD) $(SANITIZE)

@@ -2,6 +2,9 @@
 // Every benchmark computes what it times and keeps the result alive; set-up is outside the loop.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
+#include "closed_loop_cases.hpp"
 #include "ctol/collocation_inversion.hpp"
 #include "ctol/simulation.hpp"
 #include "ctol/stable_inversion.hpp"
@@ -11,8 +14,7 @@ namespace {
 using namespace ctol;
 
 const ScaledModel& model() {
-  static const ScaledModel m = scale(dc8_default());
-  return m;
+  return bench::dc8_model();
 }
 
 // A state in manoeuvre: climbing, pitched up, pitching.
@@ -104,60 +106,104 @@ void BM_CollocationInversionNoe(benchmark::State& state) {
 BENCHMARK(BM_CollocationInversionNoe)->Unit(benchmark::kMillisecond);
 
 void report(benchmark::State& state, const SimulationResult& r) {
-  state.counters["cvode_steps"] = static_cast<double>(r.statistics.steps);
+  state.counters["steps"] = static_cast<double>(r.statistics.steps);
   state.counters["rhs_evaluations"] = static_cast<double>(r.statistics.rhs_evaluations);
   state.counters["outputs"] = static_cast<double>(r.samples.size());
 }
 
-// Fig 2: speed step 100 -> 130 m/s, NOE, printed gains, horizon state.range(0) s.
-void run_feedback_only(benchmark::State& state, double duration, double output_step,
-                       OdeNonlinearSolver solver = OdeNonlinearSolver::newton) {
-  const NoeManeuver command({.speed_mps = 130.0, .speed_before_mps = 100.0});
-  const TrimPoint start = trim_level_flight(model(), 100.0);
-  const ConstantPitchReference reference(trim_level_flight(model(), 130.0).theta);
-  const TrackingController controller(model(), command, printed_gains_feedback_only(), reference);
-  SimulationOptions options;
-  options.duration_s = duration;
-  options.output_step_s = output_step;
-  options.ode.nonlinear_solver = solver;
+const bench::ClosedLoopRun& feedback_only_case() {
+  static const bench::ClosedLoopRun run(bench::ClosedLoopCase::feedback_only);
+  return run;
+}
+
+const bench::ClosedLoopRun& feedforward_case() {
+  static const bench::ClosedLoopRun run(bench::ClosedLoopCase::feedforward);
+  return run;
+}
+
+void run_case(benchmark::State& state, const bench::ClosedLoopRun& run, const OdeOptions& ode,
+              double duration = 120.0, double output_step = 0.01) {
   SimulationResult last;
   for (auto _ : state) {
-    last = simulate_closed_loop(controller, start.state, options);
+    last = run.run(ode, duration, output_step);
     benchmark::DoNotOptimize(last.samples.data());
   }
   report(state, last);
+  state.SetLabel(describe(ode));
 }
 
+OdeOptions ode(OdeMethod method, double rtol, int max_order = 0, long setup_frequency = 0,
+               ErkTable table = ErkTable::dormand_prince_7_4_5) {
+  OdeOptions o;
+  o.method = method;
+  o.relative_tolerance = rtol;
+  o.max_order = max_order;
+  o.linear_solver_setup_frequency = setup_frequency;
+  o.erk_table = table;
+  return o;
+}
+
+// DOP853 at least as accurate as the figures' setting (CVODE Adams, rtol 1e-10) on both cases:
+// its largest total-error deviation from the rtol 1e-13 reference is below the default's
+// (build/results/work_precision.json, README Performance).
+const double dop853_equal_accuracy_rtol = std::pow(10.0, -7.5);  // a point of that grid
+
+// Fig 2: speed step 100 -> 130 m/s, NOE, printed gains. The figures' setting first ...
 void BM_FeedbackOnlyRun120s(benchmark::State& state) {
-  run_feedback_only(state, 120.0, 0.01);
+  run_case(state, feedback_only_case(), OdeOptions{});
 }
 BENCHMARK(BM_FeedbackOnlyRun120s)->Unit(benchmark::kMillisecond);
 
+// ... then the variants of issue 11 (the README compares them by the ratio of medians).
+void BM_FeedbackOnlyRun120sMethod(benchmark::State& state, OdeOptions options) {
+  run_case(state, feedback_only_case(), options);
+}
+BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, adams_maxord6_lsetup50,
+                  ode(OdeMethod::adams, 1e-10, 6, 50))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, adams_lsetup50, ode(OdeMethod::adams, 1e-10, 0, 50))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, adams_maxord6, ode(OdeMethod::adams, 1e-10, 6))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, bdf, ode(OdeMethod::bdf, 1e-10))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, arkode_dormand_prince,
+                  ode(OdeMethod::arkode_erk, 1e-10))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, arkode_fehlberg,
+                  ode(OdeMethod::arkode_erk, 1e-10, 0, 0, ErkTable::fehlberg_13_7_8))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, dop853_rtol1e-10, ode(OdeMethod::dop853, 1e-10))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, dop853_equal_accuracy,
+                  ode(OdeMethod::dop853, dop853_equal_accuracy_rtol))
+    ->Unit(benchmark::kMillisecond);
+
 void BM_FeedbackOnlyRun120sFixedPoint(benchmark::State& state) {
-  run_feedback_only(state, 120.0, 0.01, OdeNonlinearSolver::fixed_point);
+  OdeOptions options;
+  options.nonlinear_solver = OdeNonlinearSolver::fixed_point;
+  run_case(state, feedback_only_case(), options);
 }
 BENCHMARK(BM_FeedbackOnlyRun120sFixedPoint)->Unit(benchmark::kMillisecond);
 
+// Fig 6: feedforward + feedback from the paper's initial state.
 void BM_FeedforwardRun120s(benchmark::State& state) {
-  const NoeManeuver command;
-  const InternalDynamics dynamics(model(), command, 130.0);
-  const BoundedPitchReference feedforward(invert_picard(dynamics));
-  const TrackingController controller(model(), command, printed_gains_with_feedforward(),
-                                      feedforward);
-  State start;
-  start << 0.0, 130.0 / model().g, 0.0, 0.0, 0.0227, 0.0;
-  SimulationResult last;
-  for (auto _ : state) {
-    last = simulate_closed_loop(controller, start);
-    benchmark::DoNotOptimize(last.samples.data());
-  }
-  report(state, last);
+  run_case(state, feedforward_case(), OdeOptions{});
 }
 BENCHMARK(BM_FeedforwardRun120s)->Unit(benchmark::kMillisecond);
 
+void BM_FeedforwardRun120sMethod(benchmark::State& state, OdeOptions options) {
+  run_case(state, feedforward_case(), options);
+}
+BENCHMARK_CAPTURE(BM_FeedforwardRun120sMethod, bdf, ode(OdeMethod::bdf, 1e-10))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FeedforwardRun120sMethod, dop853_equal_accuracy,
+                  ode(OdeMethod::dop853, dop853_equal_accuracy_rtol))
+    ->Unit(benchmark::kMillisecond);
+
 // Cost against the horizon (output every 0.01 s) ...
 void BM_FeedbackOnlyHorizon(benchmark::State& state) {
-  run_feedback_only(state, static_cast<double>(state.range(0)), 0.01);
+  run_case(state, feedback_only_case(), OdeOptions{}, static_cast<double>(state.range(0)), 0.01);
   state.SetComplexityN(state.range(0));
 }
 BENCHMARK(BM_FeedbackOnlyHorizon)
@@ -170,7 +216,8 @@ BENCHMARK(BM_FeedbackOnlyHorizon)
 
 // ... and against the number of outputs over the 120 s run (outputs = 120 / step).
 void BM_FeedbackOnlyOutputs(benchmark::State& state) {
-  run_feedback_only(state, 120.0, 120.0 / static_cast<double>(state.range(0)));
+  run_case(state, feedback_only_case(), OdeOptions{}, 120.0,
+           120.0 / static_cast<double>(state.range(0)));
   state.SetComplexityN(state.range(0));
 }
 BENCHMARK(BM_FeedbackOnlyOutputs)
