@@ -35,17 +35,19 @@ double physical_thrust_root(const ThrustQuadratic& q) {
   return 2.0 * q.C / denominator;
 }
 
+Controls transform_controls(const ScaledModel& m, const FlightPath& p, double theta_dot,
+                            const Demand& d) {
+  const ThrustQuadratic q = thrust_quadratic(m, p, d);
+  Controls u;
+  u.u_x = physical_thrust_root(q);
+  u.u_m = (q.normal - lift_without_controls(m, p, theta_dot) - (1.0 - m.K1) * u.u_x * p.sin_alpha) /
+          m.eps;
+  return u;
+}
+
 Controls transform_controls(const ScaledModel& m, const State& s, const Demand& d) {
   try {
-    const FlightPath p = flight_path(s);
-    const ThrustQuadratic q = thrust_quadratic(m, p, d);
-    Controls u;
-    u.u_x = physical_thrust_root(q);
-    const double theta_dot = s[state_index::theta_dot];
-    u.u_m =
-        (q.normal - lift_without_controls(m, p, theta_dot) - (1.0 - m.K1) * u.u_x * p.sin_alpha) /
-        m.eps;
-    return u;
+    return transform_controls(m, flight_path(s), s[state_index::theta_dot], d);
   } catch (const TransformError& e) {
     throw TransformError(
         fmt::format("control transform: {}; at state (x, x', z, z', theta, theta') = ({:.6g}), "

@@ -86,6 +86,100 @@ double LinearSaddle::operator()(double theta, double theta_dot, double t, int si
   return a43() * (theta - trim_theta()) + a44() * theta_dot + forcing_(at);
 }
 
+// ---- F at fixed points ------------------------------------------------------------------------
+namespace {
+
+class PointwiseEvaluation final : public SaddleDynamics::PointEvaluation {
+ public:
+  PointwiseEvaluation(const SaddleDynamics& dynamics, std::vector<double> t, std::vector<int> side)
+      : dynamics_(dynamics), t_(std::move(t)), side_(std::move(side)) {}
+  void operator()(const std::vector<double>& theta, const std::vector<double>& theta_dot,
+                  std::vector<double>& out) const override {
+    out.resize(t_.size());
+    for (std::size_t i = 0; i < t_.size(); ++i)
+      out[i] = dynamics_(theta[i], theta_dot[i], t_[i], side_[i]);
+  }
+
+ private:
+  const SaddleDynamics& dynamics_;
+  std::vector<double> t_;
+  std::vector<int> side_;
+};
+
+// Along the command the state is (x_c, x_c', z_c, z_c', theta, theta'): speed and flight-path
+// angle depend on t alone, so only alpha = theta - gamma and the rest of the transform change
+// from one iterate to the next. Same operations as flight_path and transform_controls, so the
+// same values bit for bit.
+class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
+ public:
+  CommandPathEvaluation(const InternalDynamics& dynamics, std::vector<double> t,
+                        std::vector<int> side)
+      : dynamics_(dynamics), t_(std::move(t)), side_(std::move(side)) {
+    const ScaledModel& model = dynamics.model();
+    points_.resize(t_.size());
+    for (std::size_t i = 0; i < t_.size(); ++i) {
+      const double at =
+          side_[i] < 0 ? std::nextafter(t_[i], -std::numeric_limits<double>::infinity()) : t_[i];
+      const CommandPoint c = scaled(dynamics.command().at(at), model.g);
+      State s;
+      s << c.x, c.x_dot, c.z, c.z_dot, 0.0, 0.0;
+      Point& p = points_[i];
+      p.demand = {c.x_ddot, c.z_ddot};
+      try {
+        p.path = flight_path(s);
+        p.valid = true;
+      } catch (const TransformError&) {
+        p.valid = false;  // operator() below reports it, with the time
+      }
+    }
+  }
+
+  void operator()(const std::vector<double>& theta, const std::vector<double>& theta_dot,
+                  std::vector<double>& out) const override {
+    const ScaledModel& model = dynamics_.model();
+    out.resize(t_.size());
+    for (std::size_t i = 0; i < t_.size(); ++i) {
+      const Point& point = points_[i];
+      if (point.valid) {
+        FlightPath path = point.path;
+        path.alpha = theta[i] - path.gamma;
+        path.sin_alpha = std::sin(path.alpha);
+        path.cos_alpha = std::cos(path.alpha);
+        try {
+          out[i] = transform_controls(model, path, theta_dot[i], point.demand).u_m;
+          continue;
+        } catch (const TransformError&) {
+        }
+      }
+      // The full evaluation throws the InversionError with the state and the reason.
+      out[i] = dynamics_(theta[i], theta_dot[i], t_[i], side_[i]);
+    }
+  }
+
+ private:
+  struct Point {
+    Demand demand;
+    FlightPath path;
+    bool valid = false;
+  };
+  const InternalDynamics& dynamics_;
+  std::vector<double> t_;
+  std::vector<int> side_;
+  std::vector<Point> points_;
+};
+
+}  // namespace
+
+std::unique_ptr<SaddleDynamics::PointEvaluation> SaddleDynamics::at_points(
+    std::vector<double> t, std::vector<int> side) const {
+  return std::make_unique<PointwiseEvaluation>(*this, std::move(t), std::move(side));
+}
+
+std::unique_ptr<SaddleDynamics::PointEvaluation> InternalDynamics::at_points(
+    std::vector<double> t, std::vector<int> side) const {
+  return std::make_unique<CommandPathEvaluation>(*this, std::move(t), std::move(side));
+}
+
 // ---- grid and horizon --------------------------------------------------------------------------
 
 InversionGrid make_inversion_grid(double start, double end, const std::vector<double>& breakpoints,
@@ -133,19 +227,50 @@ InversionGrid inversion_grid_for(const SaddleDynamics& d, double step_s,
   return make_inversion_grid(first - horizon.before_s, last + horizon.after_s, breakpoints, step_s);
 }
 
+namespace {
+
+// F on both sides of every node of a grid (they differ only at the interior knots), for one
+// iterate after another: the points are prepared once (SaddleDynamics::at_points).
+class GridSecondDerivatives {
+ public:
+  GridSecondDerivatives(const SaddleDynamics& d, const InversionGrid& grid)
+      : nodes_(grid.t.size()) {
+    std::vector<double> t = grid.t;
+    std::vector<int> side(nodes_, +1);
+    for (std::size_t k = 1; k + 1 < grid.knot_index.size(); ++k) {
+      knots_.push_back(grid.knot_index[k]);
+      t.push_back(grid.t[grid.knot_index[k]]);
+      side.push_back(-1);
+    }
+    evaluation_ = d.at_points(std::move(t), std::move(side));
+  }
+
+  // theta_ddot_right/left of `s` from F at its theta, theta_dot.
+  void fill(BoundedSolution& s) {
+    theta_.assign(s.theta.begin(), s.theta.end());
+    theta_dot_.assign(s.theta_dot.begin(), s.theta_dot.end());
+    for (const std::size_t i : knots_) {
+      theta_.push_back(s.theta[i]);
+      theta_dot_.push_back(s.theta_dot[i]);
+    }
+    (*evaluation_)(theta_, theta_dot_, values_);
+    s.theta_ddot_right.assign(values_.begin(), values_.begin() + static_cast<long>(nodes_));
+    s.theta_ddot_left = s.theta_ddot_right;
+    for (std::size_t k = 0; k < knots_.size(); ++k)
+      s.theta_ddot_left[knots_[k]] = values_[nodes_ + k];
+  }
+
+ private:
+  std::size_t nodes_;
+  std::vector<std::size_t> knots_;  // interior knots, where the left limit is evaluated too
+  std::unique_ptr<SaddleDynamics::PointEvaluation> evaluation_;
+  std::vector<double> theta_, theta_dot_, values_;
+};
+
+}  // namespace
+
 void fill_second_derivatives(const SaddleDynamics& d, BoundedSolution& s) {
-  const std::vector<double>& t = s.grid.t;
-  const std::size_t n = t.size();
-  s.theta_ddot_left.resize(n);
-  s.theta_ddot_right.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    s.theta_ddot_right[i] = d(s.theta[i], s.theta_dot[i], t[i], +1);
-    s.theta_ddot_left[i] = s.theta_ddot_right[i];
-  }
-  for (std::size_t k = 1; k + 1 < s.grid.knot_index.size(); ++k) {
-    const std::size_t i = s.grid.knot_index[k];
-    s.theta_ddot_left[i] = d(s.theta[i], s.theta_dot[i], t[i], -1);
-  }
+  GridSecondDerivatives(d, s.grid).fill(s);
 }
 
 // ---- the noncausal Picard iteration ------------------------------------------------------------
@@ -180,6 +305,19 @@ std::vector<double> exponential_weights(double mu, double h, int points, int j) 
   return weights;
 }
 
+// sum_i weight[i] stencil[i], in this order; unrolled for the default 6-point stencil.
+template <int P>
+double stencil_sum(const double* weight, const double* stencil) {
+  double sum = 0.0;
+  for (int i = 0; i < P; ++i) sum += weight[i] * stencil[i];
+  return sum;
+}
+double stencil_sum(const double* weight, const double* stencil, int points) {
+  double sum = 0.0;
+  for (int i = 0; i < points; ++i) sum += weight[i] * stencil[i];
+  return sum;
+}
+
 // Scalar mode w' = mu w + rho(t) on one segment of a uniform grid (nodes first..last), with the
 // value at the entry node given: forward if mu < 0 (entry = first), backward if mu > 0.
 void propagate_mode(double mu, const std::vector<double>& t, const std::vector<double>& rho,
@@ -193,87 +331,110 @@ void propagate_mode(double mu, const std::vector<double>& t, const std::vector<d
   const double decay = std::exp(rate * h);
   std::vector<std::vector<double>> weights;
   for (int j = 0; j < p - 1; ++j) weights.push_back(exponential_weights(rate, h, p, j));
-  auto node = [&](std::size_t k) { return forward ? first + k : last - k; };  // k-th in direction
+  // The segment's remainder in the direction of integration, so the stencils are contiguous.
+  std::vector<double> r(n + 1);
+  for (std::size_t k = 0; k <= n; ++k) r[k] = rho[forward ? first + k : last - k];
   const double sign = forward ? 1.0 : -1.0;
+  double value = forward ? w[first] : w[last];  // the entry node
   for (std::size_t k = 0; k < n; ++k) {
     // The stencil: p consecutive nodes around the interval [k, k+1], kept inside the segment.
     const long start =
         std::clamp<long>(static_cast<long>(k) - (p / 2 - 1), 0, static_cast<long>(n) - (p - 1));
-    const auto j = static_cast<std::size_t>(static_cast<long>(k) - start);
-    double integral = 0.0;
-    for (int i = 0; i < p; ++i) {
-      integral +=
-          weights[j][static_cast<std::size_t>(i)] * rho[node(static_cast<std::size_t>(start + i))];
-    }
-    w[node(k + 1)] = decay * w[node(k)] + sign * integral;
+    const std::vector<double>& weight =
+        weights[static_cast<std::size_t>(static_cast<long>(k) - start)];
+    const double* stencil = r.data() + start;
+    const double integral =
+        p == 6 ? stencil_sum<6>(weight.data(), stencil) : stencil_sum(weight.data(), stencil, p);
+    value = decay * value + sign * integral;
+    w[forward ? first + k + 1 : last - k - 1] = value;
   }
 }
 
-}  // namespace
+// The modal split of y = (theta~, theta~'): y = V w, V = [[1, 1], [ls, lu]], V^-1 (0, r) =
+// (-r, r) / (lu - ls).
+struct ModalSplit {
+  double ls, lu, a43, a44, theta0, inverse_gap;
+  explicit ModalSplit(const SaddleDynamics& d)
+      : ls(d.stable_eigenvalue()),
+        lu(d.unstable_eigenvalue()),
+        a43(d.a43()),
+        a44(d.a44()),
+        theta0(d.trim_theta()),
+        inverse_gap(1.0 / (lu - ls)) {}
+};
 
-BoundedSolution invert_picard(const SaddleDynamics& d, const InversionOptions& options) {
+struct PicardWork {
+  explicit PicardWork(std::size_t n) : rho(n), w_s(n), w_u(n) {}
+  std::vector<double> rho, w_s, w_u;
+};
+
+void check_picard_options(const InversionOptions& options) {
   if (!(options.tolerance_rad > 0.0) || options.max_iterations < 1 || options.stencil_points < 2 ||
       options.stencil_points > 10) {
     throw InputError(
         "stable inversion: bad options (tolerance > 0, iterations >= 1, 2 <= "
         "stencil points <= 10)");
   }
+}
+
+// rho = scale * r on the segment [a, b], r = F - a43 theta~ - a44 theta~' the nonlinear
+// remainder of the iterate, with F one-sided at the knots: from the right at a, the left at b.
+void remainder_on_segment(const ModalSplit& m, const BoundedSolution& s, std::size_t a,
+                          std::size_t b, double scale, std::vector<double>& rho) {
+  for (std::size_t i = a; i <= b; ++i) {
+    const double F = i == b ? s.theta_ddot_left[i] : s.theta_ddot_right[i];
+    const double r = F - m.a43 * (s.theta[i] - m.theta0) - m.a44 * s.theta_dot[i];
+    rho[i] = scale * r;
+  }
+}
+
+// The noncausal kernel: the stable mode forward from the start, the unstable mode backward from
+// the end, segment by segment, each driven by its share of the remainder.
+void propagate_modes(const ModalSplit& m, const BoundedSolution& s, int stencil_points,
+                     PicardWork& work) {
+  const std::vector<std::size_t>& knots = s.grid.knot_index;
+  std::fill(work.w_s.begin(), work.w_s.end(), 0.0);
+  std::fill(work.w_u.begin(), work.w_u.end(), 0.0);
+  for (std::size_t k = 0; k + 1 < knots.size(); ++k) {
+    remainder_on_segment(m, s, knots[k], knots[k + 1], -m.inverse_gap, work.rho);
+    propagate_mode(m.ls, s.grid.t, work.rho, knots[k], knots[k + 1], stencil_points, work.w_s);
+  }
+  for (std::size_t k = knots.size() - 1; k > 0; --k) {
+    remainder_on_segment(m, s, knots[k - 1], knots[k], m.inverse_gap, work.rho);
+    propagate_mode(m.lu, s.grid.t, work.rho, knots[k - 1], knots[k], stencil_points, work.w_u);
+  }
+}
+
+// The next iterate theta = theta0 + w_s + w_u, theta' = ls w_s + lu w_u; returns max |change|.
+double apply_update(const ModalSplit& m, const PicardWork& work, BoundedSolution& s) {
+  double update = 0.0;
+  for (std::size_t i = 0; i < s.theta.size(); ++i) {
+    const double new_theta = m.theta0 + work.w_s[i] + work.w_u[i];
+    update = std::max(update, std::abs(new_theta - s.theta[i]));
+    s.theta[i] = new_theta;
+    s.theta_dot[i] = m.ls * work.w_s[i] + m.lu * work.w_u[i];
+  }
+  return update;
+}
+
+}  // namespace
+
+BoundedSolution invert_picard(const SaddleDynamics& d, const InversionOptions& options) {
+  check_picard_options(options);
   BoundedSolution solution;
   solution.method = "picard";
   solution.trim_theta = d.trim_theta();
   solution.grid = inversion_grid_for(d, options.step_s, options.truncation_tolerance);
-  const std::vector<double>& t = solution.grid.t;
-  const std::size_t n = t.size();
-
-  // Modal split of y = (theta~, theta~'): y = V w, V = [[1, 1], [ls, lu]].
-  const double ls = d.stable_eigenvalue(), lu = d.unstable_eigenvalue();
-  const double a43 = d.a43(), a44 = d.a44();
-  const double theta0 = d.trim_theta();
-  // V^-1 (0, r) = (-r, r) / (lu - ls).
-  const double inverse_gap = 1.0 / (lu - ls);
-
-  std::vector<double> theta(n, theta0), theta_dot(n, 0.0);
-  std::vector<double> rho_s(n), rho_u(n), w_s(n), w_u(n);
-  std::vector<double> left(n), right(n);
+  const std::size_t n = solution.grid.t.size();
+  const ModalSplit split(d);
+  solution.theta.assign(n, split.theta0);
+  solution.theta_dot.assign(n, 0.0);
+  GridSecondDerivatives second_derivatives(d, solution.grid);
+  PicardWork work(n);
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
-    // Remainder r = F(theta, theta', t) - a43 theta~ - a44 theta~' on both sides of each knot.
-    for (std::size_t i = 0; i < n; ++i) {
-      right[i] = d(theta[i], theta_dot[i], t[i], +1);
-      left[i] = right[i];
-    }
-    for (std::size_t k = 1; k + 1 < solution.grid.knot_index.size(); ++k) {
-      const std::size_t i = solution.grid.knot_index[k];
-      left[i] = d(theta[i], theta_dot[i], t[i], -1);
-    }
-    std::fill(w_s.begin(), w_s.end(), 0.0);
-    std::fill(w_u.begin(), w_u.end(), 0.0);
-    // Stable mode forward, segment by segment (one-sided remainder at the knots).
-    for (std::size_t k = 0; k + 1 < solution.grid.knot_index.size(); ++k) {
-      const std::size_t a = solution.grid.knot_index[k], b = solution.grid.knot_index[k + 1];
-      for (std::size_t i = a; i <= b; ++i) {
-        const double F = i == a ? right[i] : (i == b ? left[i] : right[i]);
-        const double r = F - a43 * (theta[i] - theta0) - a44 * theta_dot[i];
-        rho_s[i] = -r * inverse_gap;
-      }
-      propagate_mode(ls, t, rho_s, a, b, options.stencil_points, w_s);
-    }
-    // Unstable mode backward, from the end.
-    for (std::size_t k = solution.grid.knot_index.size() - 1; k > 0; --k) {
-      const std::size_t a = solution.grid.knot_index[k - 1], b = solution.grid.knot_index[k];
-      for (std::size_t i = a; i <= b; ++i) {
-        const double F = i == a ? right[i] : (i == b ? left[i] : right[i]);
-        const double r = F - a43 * (theta[i] - theta0) - a44 * theta_dot[i];
-        rho_u[i] = r * inverse_gap;
-      }
-      propagate_mode(lu, t, rho_u, a, b, options.stencil_points, w_u);
-    }
-    double update = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double new_theta = theta0 + w_s[i] + w_u[i];
-      update = std::max(update, std::abs(new_theta - theta[i]));
-      theta[i] = new_theta;
-      theta_dot[i] = ls * w_s[i] + lu * w_u[i];
-    }
+    second_derivatives.fill(solution);  // F of this iterate, both sides of each knot
+    propagate_modes(split, solution, options.stencil_points, work);
+    const double update = apply_update(split, work, solution);
     if (!std::isfinite(update)) {
       throw InversionError(
           fmt::format("stable inversion: Picard iterate {} is not finite", iteration));
@@ -281,7 +442,9 @@ BoundedSolution invert_picard(const SaddleDynamics& d, const InversionOptions& o
     // The residual of (41) of this iterate, measured from its grid values alone.
     solution.history.push_back(
         {iteration, update,
-         options.compute_residual ? residual_on_grid(d, solution.grid, theta, theta_dot) : 0.0});
+         options.compute_residual
+             ? residual_on_grid(d, solution.grid, solution.theta, solution.theta_dot)
+             : 0.0});
     if (update < options.tolerance_rad) break;
     const bool growing = solution.history.size() >= 4 &&
                          update > solution.history[solution.history.size() - 4].update_rad;
@@ -297,9 +460,7 @@ BoundedSolution invert_picard(const SaddleDynamics& d, const InversionOptions& o
           history));
     }
   }
-  solution.theta = std::move(theta);
-  solution.theta_dot = std::move(theta_dot);
-  fill_second_derivatives(d, solution);
+  second_derivatives.fill(solution);  // theta'' of the result
   return solution;
 }
 

@@ -39,4 +39,10 @@ double physical_thrust_root(const ThrustQuadratic& q);
 // TransformError, carrying the state and the demand, when v <= 0 or no real root exists.
 Controls transform_controls(const ScaledModel& model, const State& state, const Demand& demand);
 
+// The same at a flight path already computed (flight_path of the state) and the pitch rate, for
+// callers that reuse the path; transform_controls above is this after flight_path. Throws
+// TransformError (without the state) when no real root exists.
+Controls transform_controls(const ScaledModel& model, const FlightPath& path, double theta_dot,
+                            const Demand& demand);
+
 }  // namespace ctol

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -32,6 +33,18 @@ class SaddleDynamics {
   virtual double operator()(double theta, double theta_dot, double t, int side = +1) const = 0;
   // Instants where F jumps; the manoeuvre lies between the first and the last.
   virtual std::vector<double> breakpoints() const = 0;
+  // F at fixed points (t_i, side_i) for pitch states that change from call to call (one Picard
+  // iterate after another): out[i] = F(theta[i], theta_dot[i], t_i, side_i).
+  class PointEvaluation {
+   public:
+    virtual ~PointEvaluation() = default;
+    virtual void operator()(const std::vector<double>& theta, const std::vector<double>& theta_dot,
+                            std::vector<double>& out) const = 0;
+  };
+  // The default calls operator() point by point; InternalDynamics computes what depends on t
+  // alone (the command and its flight path) once, here. The result refers to *this.
+  virtual std::unique_ptr<PointEvaluation> at_points(std::vector<double> t,
+                                                     std::vector<int> side) const;
   double trim_theta() const { return trim_theta_; }
   // theta~'' = a43 theta~ + a44 theta~' at trim, theta~ = theta - trim_theta.
   double a43() const { return a43_; }
@@ -57,6 +70,10 @@ class InternalDynamics final : public SaddleDynamics {
   InternalDynamics(const ScaledModel& model, const Command& command, double reference_speed_mps);
   double operator()(double theta, double theta_dot, double t, int side = +1) const override;
   std::vector<double> breakpoints() const override { return command_.breakpoints(); }
+  // Same values as operator(), bit for bit: the command, speed and flight-path angle of each
+  // point are computed once, only alpha = theta - gamma and the transform per call.
+  std::unique_ptr<PointEvaluation> at_points(std::vector<double> t,
+                                             std::vector<int> side) const override;
   const ScaledModel& model() const { return model_; }
   const Command& command() const { return command_; }
 
