@@ -173,7 +173,7 @@ BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, arkode_dormand_prince,
 BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, arkode_fehlberg,
                   ode(OdeMethod::arkode_erk, 1e-10, 0, 0, ErkTable::fehlberg_13_7_8))
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, dop853_rtol1e-10, ode(OdeMethod::dop853, 1e-10))
+BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, dop853_same_rtol, ode(OdeMethod::dop853, 1e-10))
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, dop853_equal_accuracy,
                   ode(OdeMethod::dop853, dop853_equal_accuracy_rtol))

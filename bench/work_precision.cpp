@@ -124,7 +124,8 @@ int main(int argc, char** argv) {
     csv << "case,config,rtol,cpu_ms,deviation_m,max_total_error_m,steps,rhs_evaluations,"
            "is_default\n";
     nlohmann::json summary;
-    for (const ClosedLoopCase which : {ClosedLoopCase::feedback_only, ClosedLoopCase::feedforward}) {
+    for (const ClosedLoopCase which :
+         {ClosedLoopCase::feedback_only, ClosedLoopCase::feedforward}) {
       const ClosedLoopRun run(which);
       OdeOptions reference_options;
       reference_options.relative_tolerance = 1e-13;
@@ -135,8 +136,8 @@ int main(int argc, char** argv) {
         const bool is_default = p.config == "cvode-adams" && std::abs(p.rtol / 1e-10 - 1) < 1e-9;
         if (is_default) default_deviation = p.deviation_m;
         if (!p.error.empty()) {
-          std::fprintf(stderr, "work_precision: %s %s rtol %g failed: %s\n", to_string(which).c_str(),
-                       p.config.c_str(), p.rtol, p.error.c_str());
+          std::fprintf(stderr, "work_precision: %s %s rtol %g failed: %s\n",
+                       to_string(which).c_str(), p.config.c_str(), p.rtol, p.error.c_str());
           continue;
         }
         char line[512];
@@ -145,10 +146,10 @@ int main(int argc, char** argv) {
                       p.deviation_m, p.max_total_error_m, p.steps, p.rhs_evaluations, is_default);
         csv << line;
       }
-      summary[to_string(which)] = {{"default", {{"config", "cvode-adams"}, {"rtol", 1e-10}}},
-                                   {"default_deviation_m", default_deviation},
-                                   {"cheapest_at_default_accuracy",
-                                    equal_accuracy(points, default_deviation)}};
+      summary[to_string(which)] = {
+          {"default", {{"config", "cvode-adams"}, {"rtol", 1e-10}}},
+          {"default_deviation_m", default_deviation},
+          {"cheapest_at_default_accuracy", equal_accuracy(points, default_deviation)}};
     }
     summary["repetitions"] = repetitions;
     summary["load_average_start"] = load_start;

@@ -61,17 +61,18 @@ nlohmann::json feedback_only_case(const ScaledModel& model, const std::filesyste
     csv << reference.samples[i].t << ',' << reference_error[i] << '\n';
   const SimulationResult figures = run.run(OdeOptions{});  // the figures' setting
   const FeedbackGains gains = printed_gains_feedback_only();
-  return {{"speed_mps", 130.0},
-          {"speed_before_mps", 100.0},
-          {"height_m", 250.0},
-          {"duration_s", 120.0},
-          {"output_step_s", 0.01},
-          {"gains", to_json(gains)},
-          {"theta_reference", trim_level_flight(model, 130.0).theta},
-          {"initial_state", state_json(trim_level_flight(model, 100.0).state)},
-          {"max_total_error_m", tracking_metrics(figures).max_total_error_m},
-          {"default_deviation_m", bench::max_deviation(bench::total_error(figures), reference_error)},
-          {"reference_max_total_error_m", tracking_metrics(reference).max_total_error_m}};
+  return {
+      {"speed_mps", 130.0},
+      {"speed_before_mps", 100.0},
+      {"height_m", 250.0},
+      {"duration_s", 120.0},
+      {"output_step_s", 0.01},
+      {"gains", to_json(gains)},
+      {"theta_reference", trim_level_flight(model, 130.0).theta},
+      {"initial_state", state_json(trim_level_flight(model, 100.0).state)},
+      {"max_total_error_m", tracking_metrics(figures).max_total_error_m},
+      {"default_deviation_m", bench::max_deviation(bench::total_error(figures), reference_error)},
+      {"reference_max_total_error_m", tracking_metrics(reference).max_total_error_m}};
 }
 
 nlohmann::json inversion_case(const ScaledModel& model) {
