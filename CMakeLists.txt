@@ -88,6 +88,10 @@ if(CTOL_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench)
   target_link_libraries(ctol_work_precision PRIVATE ctol_bench_cases)
   add_executable(ctol_peer_values ${CMAKE_CURRENT_SOURCE_DIR}/bench/peer/peer_values.cpp)
   target_link_libraries(ctol_peer_values PRIVATE ctol_bench_cases)
-  # Run once with a minimal time so no benchmark rots.
+  # Run once with a minimal time (one repetition) so no benchmark program rots.
   add_test(NAME smoke.ctol_bench COMMAND ctol_bench --benchmark_min_time=0.000001)
+  add_test(NAME smoke.ctol_work_precision
+           COMMAND ctol_work_precision ${CMAKE_BINARY_DIR}/smoke/ctol_work_precision 1)
+  add_test(NAME smoke.ctol_peer_values
+           COMMAND ctol_peer_values ${CMAKE_BINARY_DIR}/smoke/ctol_peer_values)
 endif()
