@@ -541,6 +541,18 @@ Quintic quintic_hermite(double h, double s, double y0, double d0, double s0, dou
 
 }  // namespace
 
+std::size_t BoundedPitchReference::interval_of(double t) const {
+  // The same interval as upper_bound - 1, found from the mean step and a local search: the grid
+  // is uniform on each segment, so the guess is off by a few nodes at most. O(1) per call (the
+  // closed loop asks for the reference at every rhs evaluation and output).
+  const std::vector<double>& grid = solution_.grid.t;
+  const double guess = (t - grid.front()) / uniform_step_hint_;
+  auto i = std::min(static_cast<std::size_t>(std::max(guess, 0.0)), grid.size() - 2);
+  while (i > 0 && grid[i] > t) --i;
+  while (i + 2 < grid.size() && grid[i + 1] <= t) ++i;
+  return i;
+}
+
 PitchReferencePoint BoundedPitchReference::at(double t) const {
   const BoundedSolution& s = solution_;
   const std::vector<double>& grid = s.grid.t;
@@ -548,9 +560,7 @@ PitchReferencePoint BoundedPitchReference::at(double t) const {
     // Outside the horizon the bounded solution is trim to within the truncation tolerance.
     return {t <= grid.front() ? s.theta.front() : s.theta.back(), 0.0};
   }
-  // Right-continuous at knots: the interval [t_i, t_{i+1}) that holds t.
-  const auto upper = std::upper_bound(grid.begin(), grid.end(), t);
-  const auto i = static_cast<std::size_t>(upper - grid.begin()) - 1;
+  const std::size_t i = interval_of(t);
   const double h = grid[i + 1] - grid[i];
   const Quintic q =
       quintic_hermite(h, t - grid[i], s.theta[i], s.theta_dot[i], s.theta_ddot_right[i],
@@ -562,8 +572,7 @@ double BoundedPitchReference::theta_ddot(double t) const {
   const BoundedSolution& s = solution_;
   const std::vector<double>& grid = s.grid.t;
   if (t <= grid.front() || t >= grid.back()) return 0.0;
-  const auto upper = std::upper_bound(grid.begin(), grid.end(), t);
-  const auto i = static_cast<std::size_t>(upper - grid.begin()) - 1;
+  const std::size_t i = interval_of(t);
   const double h = grid[i + 1] - grid[i];
   return quintic_hermite(h, t - grid[i], s.theta[i], s.theta_dot[i], s.theta_ddot_right[i],
                          s.theta[i + 1], s.theta_dot[i + 1], s.theta_ddot_left[i + 1])

@@ -168,6 +168,9 @@ class BoundedPitchReference final : public PitchReference {
   const BoundedSolution& solution() const { return solution_; }
 
  private:
+  // The interval [t_i, t_{i+1}) that holds t, front < t < back (right-continuous at knots).
+  std::size_t interval_of(double t) const;
+
   BoundedSolution solution_;
   double uniform_step_hint_;
 };
