@@ -144,3 +144,41 @@ TEST_CASE("stable inversion: the grid puts every breakpoint on a node", "[stable
     CHECK(grid.t[i] - grid.t[i - 1] <= 0.01 + 1e-12);
   }
 }
+
+TEST_CASE("stable inversion: F at prepared points equals F node by node, bit for bit",
+          "[stable_inversion]") {
+  const ScaledModel model = scale(dc8_default());
+  const NoeManeuver command;
+  const InternalDynamics dynamics(model, command, 130.0);
+  // Before, inside and after the manoeuvre, and both sides of its breakpoints 0 and 120 s.
+  const std::vector<double> t{-3.0, 0.0, 0.0, 0.37, 31.5, 60.0, 119.99, 120.0, 120.0, 125.0};
+  const std::vector<int> side{+1, -1, +1, +1, +1, +1, +1, -1, +1, +1};
+  const std::vector<double> theta{0.0227, 0.03, 0.03, -0.01, 0.05, 0.02, 0.0, 0.025, 0.025, 0.02};
+  const std::vector<double> theta_dot{0.0, 0.013, 0.013, 0.1, -0.2, 0.0, 0.05, -0.01, -0.01, 0.0};
+  const auto evaluation = dynamics.at_points(t, side);
+  std::vector<double> out;
+  (*evaluation)(theta, theta_dot, out);
+  REQUIRE(out.size() == t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    INFO("t = " << t[i] << ", side " << side[i]);
+    CHECK(out[i] == dynamics(theta[i], theta_dot[i], t[i], side[i]));
+  }
+  // The jump of z_c'' at t = 0 shows: the two sides differ.
+  CHECK(out[1] != out[2]);
+
+  // A demand no thrust can meet gives the same error as the node-by-node evaluation.
+  const NoeManeuver aggressive({.height_m = 20000.0, .duration_s = 30.0});
+  const InternalDynamics hard(model, aggressive, 130.0);
+  const std::vector<double> at{0.11};
+  std::string direct;
+  try {
+    hard(0.0227, 0.0, 0.11);
+  } catch (const InversionError& e) {
+    direct = e.what();
+  }
+  REQUIRE_FALSE(direct.empty());
+  std::vector<double> values;
+  CHECK_THROWS_WITH(
+      (*hard.at_points(at, {+1}))(std::vector<double>{0.0227}, std::vector<double>{0.0}, values),
+      direct);
+}
