@@ -149,7 +149,8 @@ class Dop853 {
   }
 
  private:
-  // f at (t, y) into dydt, with the checks and the left limit at the segment end of the CVODE path.
+  // f at (t, y) into dydt, with the checks and the left limit at the segment end, as in the
+  // SUNDIALS drivers (ode_sundials.cpp).
   void evaluate(double t, const Vector& y, Vector& dydt) {
     const auto size = static_cast<std::size_t>(n_);
     // allFinite is one vectorised pass; the index is looked for only on failure.
