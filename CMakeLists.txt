@@ -35,7 +35,7 @@ add_library(ctol::core ALIAS ctol_core)
 target_include_directories(ctol_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
 target_link_libraries(ctol_core
   PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json ctol_warnings
-  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
 
 # ---- experiments: one program per figure or study ------------------------------------------
@@ -76,12 +76,22 @@ endforeach()
 
 # ---- benchmarks -----------------------------------------------------------------------------
 if(CTOL_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench)
-  file(GLOB CTOL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
-  if(CTOL_BENCH_SOURCES)
-    find_package(benchmark REQUIRED)
-    add_executable(ctol_bench ${CTOL_BENCH_SOURCES})
-    target_link_libraries(ctol_bench PRIVATE ctol::core benchmark::benchmark)
-    # Run once with a minimal time so no benchmark rots.
-    add_test(NAME smoke.ctol_bench COMMAND ctol_bench --benchmark_min_time=0.000001)
-  endif()
+  find_package(benchmark REQUIRED)
+  # The closed-loop cases shared by the benchmark programs (the one place that calls the
+  # simulation API).
+  add_library(ctol_bench_cases STATIC ${CMAKE_CURRENT_SOURCE_DIR}/bench/closed_loop_cases.cpp)
+  target_link_libraries(ctol_bench_cases PUBLIC ctol::core)
+  target_include_directories(ctol_bench_cases PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+  add_executable(ctol_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_ctol.cpp)
+  target_link_libraries(ctol_bench PRIVATE ctol_bench_cases benchmark::benchmark)
+  add_executable(ctol_work_precision ${CMAKE_CURRENT_SOURCE_DIR}/bench/work_precision.cpp)
+  target_link_libraries(ctol_work_precision PRIVATE ctol_bench_cases)
+  add_executable(ctol_peer_values ${CMAKE_CURRENT_SOURCE_DIR}/bench/peer/peer_values.cpp)
+  target_link_libraries(ctol_peer_values PRIVATE ctol_bench_cases)
+  # Run once with a minimal time (one repetition) so no benchmark program rots.
+  add_test(NAME smoke.ctol_bench COMMAND ctol_bench --benchmark_min_time=0.000001)
+  add_test(NAME smoke.ctol_work_precision
+           COMMAND ctol_work_precision ${CMAKE_BINARY_DIR}/smoke/ctol_work_precision 1)
+  add_test(NAME smoke.ctol_peer_values
+           COMMAND ctol_peer_values ${CMAKE_BINARY_DIR}/smoke/ctol_peer_values)
 endif()
