@@ -31,7 +31,7 @@ class StepController final : public StaticController {
  public:
   StepController(Controls before, Controls after)
       : before_(before), after_(after), command_(std::make_shared<LevelFlight>(130.0)) {}
-  ControllerOutput output(double t, const State&) const override {
+  ControllerOutput output(double t, const Measurement&) const override {
     return {t >= 0.5 ? after_ : before_, {}};
   }
   std::string name() const override { return "step"; }
@@ -103,20 +103,20 @@ TEST_CASE("plant: ideal actuators pass the controls through, limited ones satura
   const State s = manoeuvre_state();
   const Controls big{1.0, 8.0};
   const Plant ideal(dc8_default());
-  const Controls through = ideal.applied_controls(s, big, {}, {});
+  const Controls through = ideal.applied_controls(measure(s), big, {}, {});
   CHECK(through.u_x == big.u_x);
   CHECK(through.u_m == big.u_m);
   const Plant plant(dc8_default(), limited());
   const ActuatorLimits l = dc8_actuator_limits();
-  const Controls applied = plant.applied_controls(s, big, {}, {});
+  const Controls applied = plant.applied_controls(measure(s), big, {}, {});
   CHECK(applied.u_x == l.thrust_to_weight_max);
   CHECK(plant.elevator_deflection(s, applied) == Approx(-l.elevator_max_rad).margin(1e-12));
-  const Controls negative = plant.applied_controls(s, {-0.5, -8.0}, {}, {});
+  const Controls negative = plant.applied_controls(measure(s), {-0.5, -8.0}, {}, {});
   CHECK(negative.u_x == l.thrust_to_weight_min);
   CHECK(plant.elevator_deflection(s, negative) == Approx(l.elevator_max_rad).margin(1e-12));
   // Within the limits nothing changes.
   const Controls modest{0.2, 0.05};
-  const Controls same = plant.applied_controls(s, modest, {}, {});
+  const Controls same = plant.applied_controls(measure(s), modest, {}, {});
   CHECK(same.u_x == modest.u_x);
   CHECK(same.u_m == modest.u_m);
   // A plant known only by its scaled model has no elevator angle and cannot be limited.

@@ -29,11 +29,11 @@ class ClockAndIntegralController final : public Controller {
   const Command& command() const override { return inner_.command(); }
   std::size_t state_size() const override { return 2; }
   std::vector<double> initial_state(double t0, const State&) const override { return {t0, 0.0}; }
-  ControllerOutput evaluate(double t, const State& s, std::span<const double>,
+  ControllerOutput evaluate(double t, const Measurement& plant, std::span<const double>,
                             std::span<double> derivative) const override {
     derivative[0] = 1.0;
-    derivative[1] = s[state_index::z] - inner_.command().at(t).z / inner_.model().g;
-    return inner_.output(t, s);
+    derivative[1] = plant.state[state_index::z] - inner_.command().at(t).z / inner_.model().g;
+    return inner_.output(t, plant);
   }
 
  private:
@@ -78,7 +78,7 @@ TEST_CASE("simulation: the demand is what eqs (25)-(26) say", "[simulation]") {
   CHECK(d.v_z == Approx(c.z_ddot - k[0] * (-0.2 - c.z) - k[1] * (0.1 - c.z_dot) -
                         k[2] * (0.05 - 0.02) - k[3] * 0.01));
   // The output returns the demand beside the controls, and the controls realise it.
-  const ControllerOutput out = controller.output(t, s);
+  const ControllerOutput out = controller.output_for(t, s);
   CHECK(out.demand.v_x == d.v_x);
   CHECK(out.demand.v_z == d.v_z);
   const Accelerations a = accelerations(model, s, controller.controls(t, s));

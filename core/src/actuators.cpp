@@ -89,9 +89,10 @@ ElevatorMap::ElevatorMap(const AircraftData& a)
   if (Cm_delta_e_ == 0.0) throw InputError("elevator map: Cm_delta_e is zero");
 }
 
-double ElevatorMap::deflection(const ScaledModel& model, const State& s, const Controls& u) const {
-  const FlightPath p = flight_path(s);
-  const double theta_dot = s[state_index::theta_dot];
+double ElevatorMap::deflection(const ScaledModel& model, const Measurement& plant,
+                               const Controls& u) const {
+  const FlightPath& p = plant.path;
+  const double theta_dot = plant.state[state_index::theta_dot];
   const double gamma_dot = (lift(model, p, theta_dot, u) + u.u_x * p.sin_alpha - p.cos_gamma) / p.v;
   const double alpha_dot = theta_dot - gamma_dot;
   const double V = model.g * p.v;
@@ -102,10 +103,10 @@ double ElevatorMap::deflection(const ScaledModel& model, const State& s, const C
   return (Cm_needed - Cm0_ - Cm_alpha_ * p.alpha - rate_terms) / Cm_delta_e_;
 }
 
-double ElevatorMap::pitch_acceleration_for(const ScaledModel& model, const State& s, double u_x,
-                                           double delta_e) const {
-  const double at_zero = deflection(model, s, {u_x, 0.0});
-  const double slope = deflection(model, s, {u_x, 1.0}) - at_zero;
+double ElevatorMap::pitch_acceleration_for(const ScaledModel& model, const Measurement& plant,
+                                           double u_x, double delta_e) const {
+  const double at_zero = deflection(model, plant, {u_x, 0.0});
+  const double slope = deflection(model, plant, {u_x, 1.0}) - at_zero;
   return (delta_e - at_zero) / slope;
 }
 

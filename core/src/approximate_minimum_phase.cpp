@@ -130,10 +130,11 @@ std::vector<double> ApproximateMinimumPhaseController::initial_state(double, con
   return {initial_thrust_, 0.0};
 }
 
-ControllerOutput ApproximateMinimumPhaseController::evaluate(double t, const State& s,
+ControllerOutput ApproximateMinimumPhaseController::evaluate(double t, const Measurement& plant,
                                                              std::span<const double> own,
                                                              std::span<double> derivative) const {
   using namespace state_index;
+  const State& s = plant.state;
   const Extended<double> q{s[x_dot], s[z_dot], s[theta], s[theta_dot], own[0], own[1]};
   const std::array<double, 2> a = output_acceleration(design_, q);
   const std::array<double, 2> jerk = output_jerk(design_, q);

@@ -56,4 +56,16 @@ Controls transform_controls(const ScaledModel& m, const State& s, const Demand& 
   }
 }
 
+Controls transform_controls(const ScaledModel& m, const State& s, const FlightPath& p,
+                            const Demand& d) {
+  try {
+    return transform_controls(m, p, s[state_index::theta_dot], d);
+  } catch (const TransformError& e) {
+    throw TransformError(
+        fmt::format("control transform: {}; at state (x, x', z, z', theta, theta') = ({:.6g}), "
+                    "demand (v_x, v_z) = ({:.6g}, {:.6g})",
+                    e.what(), fmt::join(s.data(), s.data() + 6, ", "), d.v_x, d.v_z));
+  }
+}
+
 }  // namespace ctol

@@ -14,13 +14,17 @@ double Controller::pitch_reference(double) const {
   throw InputError(fmt::format("controller '{}' has no pitch reference", name()));
 }
 
-Controls Controller::controls(double t, const State& plant_state) const {
+ControllerOutput Controller::output_for(double t, const State& plant_state) const {
   if (state_size() != 0) {
     throw InputError(
         fmt::format("controller '{}' has a state of its own ({} entries): call evaluate() with it",
                     name(), state_size()));
   }
-  return evaluate(t, plant_state, {}, {}).controls;
+  return evaluate(t, measure(plant_state), {}, {});
+}
+
+Controls Controller::controls(double t, const State& plant_state) const {
+  return output_for(t, plant_state).controls;
 }
 
 }  // namespace ctol

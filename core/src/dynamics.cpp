@@ -39,11 +39,21 @@ Accelerations accelerations(const ScaledModel& m, const State& s, const Controls
 
 // Eqs (6)-(8).
 State state_derivative(const ScaledModel& m, const State& s, const Controls& u) {
-  const Accelerations a = accelerations(m, s, u);
+  return state_derivative(m, s, flight_path(s), u);
+}
+
+State state_derivative(const ScaledModel& m, const State& s, const FlightPath& p,
+                       const Controls& u) {
+  const Accelerations a =
+      accelerations(m, p, s[state_index::theta], s[state_index::theta_dot], u.u_x, u.u_m);
   State d;
   d << s[state_index::x_dot], a.x_ddot, s[state_index::z_dot], a.z_ddot, s[state_index::theta_dot],
       u.u_m;
   return d;
+}
+
+Measurement measure(const State& s) {
+  return {s, flight_path(s)};
 }
 
 State state_from_si(const State& si, double g) {

@@ -53,7 +53,8 @@ double Plant::saturated_elevator(double commanded) const {
   return std::clamp(commanded, -limit, limit);
 }
 
-std::vector<double> Plant::initial_actuator_state(const State& s, const Controls& commanded) const {
+std::vector<double> Plant::initial_actuator_state(const Measurement& s,
+                                                  const Controls& commanded) const {
   std::vector<double> state;
   if (actuator_state_size() == 0) return state;
   // The actuators start where the commanded controls at t0 (within the limits) put them.
@@ -66,7 +67,7 @@ std::vector<double> Plant::initial_actuator_state(const State& s, const Controls
   return state;
 }
 
-Controls Plant::applied_controls(const State& s, const Controls& commanded,
+Controls Plant::applied_controls(const Measurement& s, const Controls& commanded,
                                  std::span<const double> actuator_state,
                                  std::span<double> actuator_derivative) const {
   if (actuators_.mode == ActuatorMode::ideal) return commanded;
@@ -101,7 +102,7 @@ Controls Plant::applied_controls(const State& s, const Controls& commanded,
   return applied;
 }
 
-double Plant::elevator_deflection(const State& s, const Controls& u) const {
+double Plant::elevator_deflection(const Measurement& s, const Controls& u) const {
   if (!elevator_) return std::numeric_limits<double>::quiet_NaN();
   return elevator_->deflection(model_, s, u);
 }

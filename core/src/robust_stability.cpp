@@ -349,7 +349,7 @@ Vector4d ClosedLoopPerturbation::vector_field(double t, const Vector4d& z_hat) c
   State s;
   s << c.x, c.x_dot, c.z + z_hat[0], c.z_dot + z_hat[1], theta_star() + z_hat[2], z_hat[3];
   try {
-    const State ds = state_derivative(model_, s, controller_.output(t, s).controls);
+    const State ds = state_derivative(model_, s, controller_.output_for(t, s).controls);
     return {ds[z] - c.z_dot, ds[z_dot] - c.z_ddot, ds[theta], ds[theta_dot]};
   } catch (const TransformError& e) {
     throw TransformError(fmt::format("theorem: no physical controls at t = {} s, z^ = {}: {}", t,

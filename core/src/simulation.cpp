@@ -35,15 +35,29 @@ struct StateLayout {
   }
 };
 
+[[noreturn]] void throw_transform_failure(double t, const TransformError& e) {
+  throw SimulationError(fmt::format("at t = {:.6f} s: {}", t, e.what()),
+                        SimulationFailure::transform_infeasible, t);
+}
+
+// The aircraft's state and flight path, computed once per evaluation for the controller and
+// the plant's equations alike.
+Measurement measure_at(double t, std::span<const double> y) {
+  try {
+    return measure(as_state(y));
+  } catch (const TransformError& e) {
+    throw_transform_failure(t, e);
+  }
+}
+
 // The controller at t; a transform failure becomes a SimulationError that says when.
 ControllerOutput evaluate_controller(const Controller& controller, const StateLayout& layout,
-                                     double t, std::span<const double> y, std::span<double> dydt) {
+                                     double t, const Measurement& plant, std::span<const double> y,
+                                     std::span<double> dydt) {
   try {
-    return controller.evaluate(t, as_state(y), layout.controller_part(y),
-                               layout.controller_part(dydt));
+    return controller.evaluate(t, plant, layout.controller_part(y), layout.controller_part(dydt));
   } catch (const TransformError& e) {
-    throw SimulationError(fmt::format("at t = {:.6f} s: {}", t, e.what()),
-                          SimulationFailure::transform_infeasible, t);
+    throw_transform_failure(t, e);
   }
 }
 
@@ -82,8 +96,10 @@ std::vector<double> initial_value(const Plant& plant, const Controller& controll
   std::copy(own.begin(), own.end(), y.begin() + static_cast<long>(6 + layout.actuators));
   if (layout.actuators > 0) {
     std::vector<double> scratch(layout.size());
-    const Controls commanded = evaluate_controller(controller, layout, t0, y, scratch).controls;
-    const std::vector<double> actuators = plant.initial_actuator_state(initial_state, commanded);
+    const Measurement start = measure_at(t0, y);
+    const Controls commanded =
+        evaluate_controller(controller, layout, t0, start, y, scratch).controls;
+    const std::vector<double> actuators = plant.initial_actuator_state(start, commanded);
     std::copy(actuators.begin(), actuators.end(), y.begin() + 6);
   }
   return y;
@@ -97,15 +113,16 @@ TrajectorySample make_sample(const Plant& plant, const Controller& controller,
   sample.t = t;
   sample.state = as_state(y);
   sample.command = controller.command().at(t);
-  const ControllerOutput out = evaluate_controller(controller, layout, t, y, scratch);
+  const Measurement measured = measure_at(t, y);
+  const ControllerOutput out = evaluate_controller(controller, layout, t, measured, y, scratch);
   sample.commanded = out.controls;
   sample.demand = out.demand;
-  sample.controls = plant.applied_controls(sample.state, out.controls, layout.actuator_part(y),
+  sample.controls = plant.applied_controls(measured, out.controls, layout.actuator_part(y),
                                            layout.actuator_part(scratch));
-  sample.elevator_rad = plant.elevator_deflection(sample.state, sample.controls);
+  sample.elevator_rad = plant.elevator_deflection(measured, sample.controls);
   sample.elevator_commanded_rad = plant.actuators().mode == ActuatorMode::ideal
                                       ? sample.elevator_rad
-                                      : plant.elevator_deflection(sample.state, sample.commanded);
+                                      : plant.elevator_deflection(measured, sample.commanded);
   if (controller.has_pitch_reference()) sample.pitch_reference_rad = controller.pitch_reference(t);
   const std::span<const double> own = layout.controller_part(y);
   sample.controller_state.assign(own.begin(), own.end());
@@ -148,11 +165,11 @@ SimulationResult simulate_closed_loop(const Plant& plant, const Controller& cont
       initial_value(plant, controller, layout, initial_state, options.start_s);
 
   auto right_hand_side = [&](double t, std::span<const double> y, std::span<double> dydt) {
-    const State s = as_state(y);
-    const ControllerOutput out = evaluate_controller(controller, layout, t, y, dydt);
-    const Controls u = plant.applied_controls(s, out.controls, layout.actuator_part(y),
+    const Measurement measured = measure_at(t, y);
+    const ControllerOutput out = evaluate_controller(controller, layout, t, measured, y, dydt);
+    const Controls u = plant.applied_controls(measured, out.controls, layout.actuator_part(y),
                                               layout.actuator_part(dydt));
-    Eigen::Map<State>(dydt.data()) = plant.derivative(s, u);
+    Eigen::Map<State>(dydt.data()) = plant.derivative(measured, u);
   };
 
   SimulationResult result;

@@ -76,9 +76,9 @@ Demand TrackingController::demand(double t, const State& s) const {
   return d;
 }
 
-ControllerOutput TrackingController::output(double t, const State& s) const {
-  const Demand d = demand(t, s);
-  return {transform_controls(model_, s, d), d};
+ControllerOutput TrackingController::output(double t, const Measurement& plant) const {
+  const Demand d = demand(t, plant.state);
+  return {transform_controls(model_, plant.state, plant.path, d), d};
 }
 
 nlohmann::json TrackingController::parameters() const {

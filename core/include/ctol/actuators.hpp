@@ -54,9 +54,10 @@ nlohmann::json to_json(const ActuatorLimits& limits);
 class ElevatorMap {
  public:
   explicit ElevatorMap(const AircraftData& aircraft);
-  double deflection(const ScaledModel& model, const State& state, const Controls& controls) const;
+  double deflection(const ScaledModel& model, const Measurement& plant,
+                    const Controls& controls) const;
   // The u_m that gives `delta_e` at this state with thrust u_x: delta_e is affine in u_m.
-  double pitch_acceleration_for(const ScaledModel& model, const State& state, double u_x,
+  double pitch_acceleration_for(const ScaledModel& model, const Measurement& plant, double u_x,
                                 double delta_e) const;
 
  private:

@@ -44,5 +44,8 @@ Controls transform_controls(const ScaledModel& model, const State& state, const 
 // TransformError (without the state) when no real root exists.
 Controls transform_controls(const ScaledModel& model, const FlightPath& path, double theta_dot,
                             const Demand& demand);
+// The same for a state whose flight path is known; errors carry the state and the demand.
+Controls transform_controls(const ScaledModel& model, const State& state, const FlightPath& path,
+                            const Demand& demand);
 
 }  // namespace ctol

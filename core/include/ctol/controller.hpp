@@ -45,7 +45,7 @@ class Controller {
   // The controls at t. `own_state` has state_size() entries; a dynamic controller writes d/dt of
   // its state into `own_state_derivative` (same size). May throw TransformError (no physical
   // controls for this state) or another ctol::Error.
-  virtual ControllerOutput evaluate(double t, const State& plant_state,
+  virtual ControllerOutput evaluate(double t, const Measurement& plant,
                                     std::span<const double> own_state,
                                     std::span<double> own_state_derivative) const = 0;
 
@@ -54,17 +54,19 @@ class Controller {
   virtual bool has_pitch_reference() const { return false; }
   virtual double pitch_reference(double t) const;
 
-  // For a static controller: the commanded controls at t. Throws InputError for a dynamic one.
+  // For a static controller: its output and the commanded controls at t, measuring the state
+  // first. Throw InputError for a dynamic one.
+  ControllerOutput output_for(double t, const State& plant_state) const;
   Controls controls(double t, const State& plant_state) const;
 };
 
 // Base of controllers without a state of their own: implement output().
 class StaticController : public Controller {
  public:
-  virtual ControllerOutput output(double t, const State& plant_state) const = 0;
-  ControllerOutput evaluate(double t, const State& plant_state, std::span<const double>,
+  virtual ControllerOutput output(double t, const Measurement& plant) const = 0;
+  ControllerOutput evaluate(double t, const Measurement& plant, std::span<const double>,
                             std::span<double>) const final {
-    return output(t, plant_state);
+    return output(t, plant);
   }
 };
 

@@ -107,8 +107,19 @@ AccelerationsOf<T> accelerations(const ScaledModel& m, const FlightPathOf<T>& p,
 }
 Accelerations accelerations(const ScaledModel& model, const State& state, const Controls& controls);
 
-// d/dt of the state, eqs (6)-(8).
+// d/dt of the state, eqs (6)-(8); the second form for a state whose flight path is known.
 State state_derivative(const ScaledModel& model, const State& state, const Controls& controls);
+State state_derivative(const ScaledModel& model, const State& state, const FlightPath& path,
+                       const Controls& controls);
+
+// What a controller measures of the plant at an instant: its state and the flight path (speed,
+// flight-path angle, angle of attack) of that state, computed once and shared by the controller
+// and the plant's equations. measure() throws TransformError where v <= 0.
+struct Measurement {
+  State state;
+  FlightPath path;
+};
+Measurement measure(const State& state);
 
 // Conversions between the scaled state and SI (X, X', Z, Z' in m and m/s; angles unchanged).
 State state_from_si(const State& si, double g);

@@ -28,21 +28,25 @@ class Plant {
   // Actuator states integrated with the aircraft's: the engine thrust u_x and the elevator angle
   // (in that order), present only with limited actuators that have dynamics.
   std::size_t actuator_state_size() const;
-  std::vector<double> initial_actuator_state(const State& state, const Controls& commanded) const;
+  std::vector<double> initial_actuator_state(const Measurement& plant,
+                                             const Controls& commanded) const;
 
   // The controls that act when `commanded` is asked for: unchanged with ideal actuators;
   // saturated (thrust first, then the elevator angle that thrust implies) with limited ones, or
   // taken from the actuator states, whose derivatives go to `actuator_derivative`.
-  Controls applied_controls(const State& state, const Controls& commanded,
+  Controls applied_controls(const Measurement& plant, const Controls& commanded,
                             std::span<const double> actuator_state,
                             std::span<double> actuator_derivative) const;
 
   // Elevator angle (rad) that gives these controls at this state; NaN when not known.
-  double elevator_deflection(const State& state, const Controls& controls) const;
+  double elevator_deflection(const Measurement& plant, const Controls& controls) const;
+  double elevator_deflection(const State& state, const Controls& controls) const {
+    return elevator_deflection(measure(state), controls);
+  }
 
   // Eqs (6)-(8) of the plant.
-  State derivative(const State& state, const Controls& applied) const {
-    return state_derivative(model_, state, applied);
+  State derivative(const Measurement& plant, const Controls& applied) const {
+    return state_derivative(model_, plant.state, plant.path, applied);
   }
 
  private:

@@ -82,7 +82,7 @@ class TrackingController final : public StaticController {
   Demand demand(double t, const State& state) const;
   // The demand and the controls that realise it on the design model (eqs (13)-(14)); throws
   // TransformError.
-  ControllerOutput output(double t, const State& state) const override;
+  ControllerOutput output(double t, const Measurement& plant) const override;
 
   std::string name() const override { return name_; }
   nlohmann::json parameters() const override;
