@@ -111,7 +111,7 @@ bench-peer: build
 
 format:
 	clang-format -i core/include/ctol/*.hpp core/src/*.cpp experiments/*.cpp experiments/*.hpp \
-	  tests/*.cpp $(wildcard bench/*.cpp bench/*.hpp bench/peer/*.cpp)
+	  tests/*.cpp $(wildcard tests/*.hpp) $(wildcard bench/*.cpp bench/*.hpp bench/peer/*.cpp)
 
 clean:
 	rm -rf $(BUILD) $(SANITIZE)

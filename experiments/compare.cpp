@@ -432,13 +432,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   ActuatorLimits limits = dc8_actuator_limits();
   double elevator_max_deg = limits.elevator_max_rad * 180.0 / std::numbers::pi;
-  app.add_option("--thrust-to-weight-max", limits.thrust_to_weight_max, "thrust limit, T/W")
-      ->capture_default_str();
-  app.add_option("--thrust-to-weight-min", limits.thrust_to_weight_min, "idle thrust, T/W")
-      ->capture_default_str();
-  app.add_option("--elevator-max-deg", elevator_max_deg, "elevator travel, deg")
-      ->capture_default_str();
+  // Limits must be positive (the minimum thrust may be 0); 10 T/W and 90 deg bound any aircraft.
+  experiments::add_number_option(app, "--thrust-to-weight-max", limits.thrust_to_weight_max,
+                                 "thrust limit, T/W", 0.0, 10.0, true);
+  experiments::add_number_option(app, "--thrust-to-weight-min", limits.thrust_to_weight_min,
+                                 "idle thrust, T/W", 0.0, 10.0);
+  experiments::add_number_option(app, "--elevator-max-deg", elevator_max_deg,
+                                 "elevator travel, deg", 0.0, 90.0, true);
   return experiments::run_experiment(argc, argv, app, [&] {
+    ResultFolder folder(options.out, "compare");  // before the work: a bad --out fails at once
     const Settings settings = parse_settings(methods, lambdas, options.smoke);
     limits.elevator_max_rad = elevator_max_deg * std::numbers::pi / 180.0;
     validate(limits);
@@ -459,10 +461,13 @@ int main(int argc, char** argv) {
     if (!options.smoke) theorem_section(design, plants, document);
     std::string table = markdown_table(document);
     if (document.contains("theorem")) table += "\n" + theorem_table(document["theorem"]);
-    for (const auto& [name, csv] : tables) csv.write(options.out / name);
-    sweep_table(document, settings).write(options.out / "lambda_sweep.csv");
-    write_file_atomically(options.out / "table.md", table);
-    write_json(options.out / "metrics.json", document);
+    check_numbers_sane(document, "metrics.json");
+    // The folder is replaced as a whole: a failed run leaves the old set as it was.
+    for (const auto& [name, csv] : tables) csv.write(folder.file(name));
+    sweep_table(document, settings).write(folder.file("lambda_sweep.csv"));
+    write_file_atomically(folder.file("table.md"), table);
+    write_json(folder.file("metrics.json"), document);
+    folder.commit();
     fmt::print("compare: {} methods x {} manoeuvres x (ideal, limited)\n{}",
                settings.methods.size(), manoeuvres().size(), table);
     fmt::print("  wrote {}\n", options.out.string());

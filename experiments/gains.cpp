@@ -12,10 +12,9 @@ int main(int argc, char** argv) {
   experiments::CommonOptions options;
   experiments::add_common_options(app, options, "gains");
   double airspeed = 130.0;
-  app.add_option("--airspeed", airspeed, "nominal airspeed, m/s")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  experiments::add_number_option(app, "--airspeed", airspeed, "nominal airspeed, m/s", 10, 400);
   return experiments::run_experiment(argc, argv, app, [&] {
+    ResultFolder folder(options.out, "gains");  // before the work: a bad --out fails at once
     const ScaledModel model = scale(experiments::load_aircraft(options));
     const NominalSystem nominal = nominal_system(model, airspeed);
     const LqrDesign design = design_pitch_loop(nominal);
@@ -39,6 +38,7 @@ int main(int argc, char** argv) {
     nlohmann::json document;
     document["model"] = to_json(model);
     document["nominal"] = to_json(nominal);
+    document["airspeed_mps"] = airspeed;
     document["lqr_k"] = as_vector(lqr);
     document["printed_k"] = as_vector(printed);
     document["lqr_minus_printed"] = as_vector(Eigen::Vector4d(lqr - printed));
@@ -49,7 +49,9 @@ int main(int argc, char** argv) {
     document["fitted_k"] = as_vector(fit.k);
     document["fit_max_gain_difference"] = fit.max_gain_difference;
     document["printed_k_on_suite_nominal_max_real_pole"] = printed_max_real;
-    write_json(options.out / "metrics.json", document);
+    check_numbers_sane(document, "metrics.json");
+    write_json(folder.file("metrics.json"), document);
+    folder.commit();
 
     fmt::print("gains: LQR with Q = diag(0.5, 5, 1, 1), R = 0.1 at {} m/s\n", airspeed);
     fmt::print("  printed k      [{:9.4f}]\n", fmt::join(printed.data(), printed.data() + 4, ", "));
