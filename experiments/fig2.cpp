@@ -76,6 +76,11 @@ int main(int argc, char** argv) {
     document["duration_s"] = simulation.duration_s;
     document["ode"] = {{"relative_tolerance", rtol}, {"statistics", to_json(primary.statistics)}};
     document[primary_is_lqr ? "printed_gains" : "lqr_gains"] = secondary;
+    if (plant.actuators().limits) {
+      // What a DC-8 could not do: the run is the paper's, with ideal actuators.
+      document["actuator_limits"] = to_json(*plant.actuators().limits);
+      document["actuators"] = to_json(actuator_report(primary, *plant.actuators().limits));
+    }
     document["lqr_design"] = {
         {"care_relative_residual", design.care_relative_residual},
         {"closed_loop_eigenvalues_real", std::vector<double>()},
@@ -125,6 +130,14 @@ int main(int argc, char** argv) {
           fmt::join(secondary_gains.k.data(), secondary_gains.k.data() + 4, ", "),
           secondary["max_total_error_m"].get<double>(), secondary["max_abs_ex_m"].get<double>(),
           secondary["max_abs_ez_m"].get<double>());
+    }
+    if (document.contains("actuators")) {
+      const nlohmann::json& a = document["actuators"];
+      fmt::print(
+          "  actuators: T/W from {:.3g} to {:.3g}, elevator up to {:.3g} deg; within the "
+          "aircraft's limits: {}\n",
+          a["min_thrust_to_weight"].get<double>(), a["peak_thrust_to_weight"].get<double>(),
+          a["peak_elevator_deg"].get<double>(), a["feasible"].get<bool>() ? "yes" : "no");
     }
     fmt::print("  paper (Fig 2): 12 m. CVODE: {} steps, {} rhs evaluations\n",
                primary.statistics.steps, primary.statistics.rhs_evaluations);

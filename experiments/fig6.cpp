@@ -78,6 +78,9 @@ int main(int argc, char** argv) {
             simulate_closed_loop(plant, controller, c.start, simulation);
         entry = to_json(tracking_metrics(result));
         entry["ode_statistics"] = to_json(result.statistics);
+        if (plant.actuators().limits) {
+          entry["actuators"] = to_json(actuator_report(result, *plant.actuators().limits));
+        }
         tables.emplace_back(c.name, trajectory_table(result));
       } catch (const SimulationError& e) {
         entry = {{"error", e.what()}};  // reported as the result of that case
@@ -85,6 +88,9 @@ int main(int argc, char** argv) {
       const State si = state_to_si(c.start, g);
       entry["initial_state_SI"] = std::vector<double>(si.data(), si.data() + 6);
       document["cases"][c.name] = entry;
+    }
+    if (plant.actuators().limits) {
+      document["actuator_limits"] = to_json(*plant.actuators().limits);
     }
     if (document["cases"]["paper_initial_state"].contains("error")) {
       throw SimulationError(document["cases"]["paper_initial_state"]["error"].get<std::string>());
@@ -110,9 +116,17 @@ int main(int argc, char** argv) {
       if (entry.contains("error")) {
         fmt::print("  {:<26} {}\n", c.name, entry["error"].get<std::string>());
       } else {
-        fmt::print("  {:<26} max total error {:.4g} m (|e_x| {:.3g} m, |e_z| {:.3g} m)\n", c.name,
+        fmt::print("  {:<26} max total error {:.4g} m (|e_x| {:.3g} m, |e_z| {:.3g} m)", c.name,
                    entry["max_total_error_m"].get<double>(), entry["max_abs_ex_m"].get<double>(),
                    entry["max_abs_ez_m"].get<double>());
+        if (entry.contains("actuators")) {
+          const nlohmann::json& a = entry["actuators"];
+          fmt::print("; T/W {:.3g}-{:.3g}, elevator {:.3g} deg{}",
+                     a["min_thrust_to_weight"].get<double>(),
+                     a["peak_thrust_to_weight"].get<double>(), a["peak_elevator_deg"].get<double>(),
+                     a["feasible"].get<bool>() ? "" : " (beyond the limits)");
+        }
+        fmt::print("\n");
       }
     }
     fmt::print("  paper (Fig 6): 0.12 m from the printed initial state\n");

@@ -3,6 +3,9 @@
 #include <ctime>
 #include <fstream>
 #include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -18,6 +21,24 @@ namespace {
 
 nlohmann::json dc8_json() {
   return to_json(dc8_default());
+}
+
+// Every sourced field of a data set as a JSON pointer and its dotted name ("actuators.x").
+std::vector<std::pair<nlohmann::json::json_pointer, std::string>> sourced_fields(
+    const nlohmann::json& document) {
+  std::vector<std::pair<nlohmann::json::json_pointer, std::string>> fields;
+  for (const auto& [key, value] : document.items()) {
+    if (key == "name") continue;
+    if (key == "actuators") {
+      for (const auto& [inner, unused] : value.items()) {
+        fields.emplace_back(nlohmann::json::json_pointer("/actuators/" + inner),
+                            "actuators." + inner);
+      }
+    } else {
+      fields.emplace_back(nlohmann::json::json_pointer("/" + key), key);
+    }
+  }
+  return fields;
 }
 
 void expect_rejected(const nlohmann::json& document, const std::string& fragment) {
@@ -55,10 +76,10 @@ TEST_CASE("aircraft: scaling follows the definitions after eqs (5) and (10)", "[
 
 TEST_CASE("aircraft: the default data set says where each number comes from", "[aircraft]") {
   const nlohmann::json document = dc8_json();
-  for (const auto& [key, value] : document.items()) {
-    if (key == "name") continue;
-    INFO(key);
-    CHECK(!value["source"].get<std::string>().empty());
+  REQUIRE(document.contains("actuators"));
+  for (const auto& [pointer, name] : sourced_fields(document)) {
+    INFO(name);
+    CHECK(!document[pointer]["source"].get<std::string>().empty());
   }
 }
 
@@ -163,16 +184,43 @@ TEST_CASE("aircraft: every field has a physical range, either side refused", "[a
   CHECK_NOTHROW(validate(dc8));
   CHECK_NOTHROW(check_level_trims(dc8));
   const nlohmann::json original = dc8_json();  // items() of a temporary would dangle
-  for (const auto& [key, entry] : original.items()) {
-    if (key == "name") continue;
-    const double value = entry["value"].get<double>();
+  for (const auto& [pointer, name] : sourced_fields(original)) {
+    const double value = original[pointer]["value"].get<double>();
     for (double factor : {1e4, -1e4}) {
-      nlohmann::json d = dc8_json();
-      d[key]["value"] = value * factor;
-      INFO(key << " = " << value * factor);
+      nlohmann::json d = original;
+      // A field that is 0 for the DC-8 (idle thrust) is pushed to +-1e4 itself.
+      const double pushed = value != 0.0 ? value * factor : factor;
+      d[pointer]["value"] = pushed;
+      INFO(name << " = " << pushed);
       // No range reaches 1e4 times the DC-8 value, of either sign.
-      expect_rejected(d, std::string("field '") + key + "' = ");
+      expect_rejected(d, std::string("field '") + name + "' = ");
     }
+  }
+}
+
+TEST_CASE("aircraft: the actuator section is checked as a whole", "[aircraft]") {
+  SECTION("a file without one is an aircraft with unlimited controls") {
+    nlohmann::json d = dc8_json();
+    d.erase("actuators");
+    CHECK_FALSE(aircraft_from_json(d, "test.json").actuators.has_value());
+  }
+  SECTION("idle thrust must lie below full thrust") {
+    nlohmann::json d = dc8_json();
+    d["actuators"]["thrust_to_weight_min"]["value"] = 0.31;
+    expect_rejected(d, "'actuators.thrust_to_weight_min' = 0.31 must be below");
+  }
+  SECTION("a rate limit needs a servo to act on") {
+    nlohmann::json d = dc8_json();
+    d["actuators"]["elevator_time_constant_s"]["value"] = 0.0;
+    expect_rejected(d, "needs 'actuators.elevator_time_constant_s' > 0");
+  }
+  SECTION("unknown and missing keys are named") {
+    nlohmann::json d = dc8_json();
+    d["actuators"]["flap_max_deg"] = 40.0;
+    expect_rejected(d, "unknown key 'actuators.flap_max_deg'");
+    d = dc8_json();
+    d["actuators"].erase("elevator_max_deg");
+    expect_rejected(d, "missing key 'actuators.elevator_max_deg'");
   }
 }
 

@@ -1,6 +1,7 @@
 #include "ctol/actuators.hpp"
 
 #include <cmath>
+#include <numbers>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -36,24 +37,29 @@ void validate(const ActuatorLimits& l) {
           "needs elevator_time_constant_s > 0");
 }
 
-// Sources (README, Reconstruction, "Actuators"): four Pratt & Whitney JT3D-3B turbofans of
-// 18,000 lbf (80.07 kN) static take-off thrust each = 320.3 kN, T/W = 0.379 at 86,182.55 kg;
-// derated to 80 % at Mach 0.38 at sea level (assumed, a typical low-bypass turbofan lapse):
-// T/W = 0.303. Minimum 0: idle thrust neglected. Elevator travel +-25 deg (assumed). Engine
-// time constant 1.5 s, elevator servo 0.05 s with 40 deg/s (assumed, typical jet transport).
-ActuatorLimits dc8_actuator_limits() {
-  constexpr double lbf = 4.4482216152605;  // N
-  constexpr double degree = 3.14159265358979323846 / 180.0;
-  const double static_thrust_N = 4.0 * 18000.0 * lbf;
-  const double weight_N = 86182.55 * 9.80665;
+ActuatorLimits actuator_limits(const ActuatorData& d) {
+  constexpr double degree = std::numbers::pi / 180.0;
   ActuatorLimits l;
-  l.thrust_to_weight_max = 0.80 * static_thrust_N / weight_N;
-  l.thrust_to_weight_min = 0.0;
-  l.elevator_max_rad = 25.0 * degree;
-  l.engine_time_constant_s = 1.5;
-  l.elevator_time_constant_s = 0.05;
-  l.elevator_rate_max_radps = 40.0 * degree;
+  l.thrust_to_weight_max = d.thrust_to_weight_max.value;
+  l.thrust_to_weight_min = d.thrust_to_weight_min.value;
+  l.elevator_max_rad = d.elevator_max_deg.value * degree;
+  l.engine_time_constant_s = d.engine_time_constant_s.value;
+  l.elevator_time_constant_s = d.elevator_time_constant_s.value;
+  l.elevator_rate_max_radps = d.elevator_rate_max_degps.value * degree;
+  validate(l);
   return l;
+}
+
+ActuatorLimits dc8_actuator_limits() {
+  return actuator_limits(*dc8_default().actuators);
+}
+
+Actuators actuators_of(const AircraftData& aircraft, ActuatorMode mode, bool dynamics) {
+  Actuators a;
+  a.mode = mode;
+  a.dynamics = dynamics;
+  if (aircraft.actuators) a.limits = actuator_limits(*aircraft.actuators);
+  return a;
 }
 
 ActuatorMode actuator_mode_from_string(std::string_view name) {
@@ -67,7 +73,7 @@ const char* to_string(ActuatorMode mode) {
 }
 
 nlohmann::json to_json(const ActuatorLimits& l) {
-  constexpr double degree = 3.14159265358979323846 / 180.0;
+  constexpr double degree = std::numbers::pi / 180.0;
   return {{"thrust_to_weight_max", l.thrust_to_weight_max},
           {"thrust_to_weight_min", l.thrust_to_weight_min},
           {"elevator_max_deg", l.elevator_max_rad / degree},

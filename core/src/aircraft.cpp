@@ -61,6 +61,37 @@ constexpr Field kFields[] = {
      "elevator power, about 0.5 to 2 for a transport; it must not vanish"},
 };
 
+// The "actuators" section, likewise.
+struct ActuatorField {
+  const char* key;
+  SourcedValue ActuatorData::*member;
+  double low, high;
+  const char* unit;
+  const char* why;
+};
+
+constexpr ActuatorField kActuatorFields[] = {
+    {"thrust_to_weight_max", &ActuatorData::thrust_to_weight_max, 1e-3, 10, "",
+     "T/(m g) at the flight condition: a glider's 0 to a rocket-assisted fighter's few"},
+    {"thrust_to_weight_min", &ActuatorData::thrust_to_weight_min, 0, 10, "",
+     "idle thrust over weight, at least 0 (no reverse thrust in flight)"},
+    {"elevator_max_deg", &ActuatorData::elevator_max_deg, 1, 90, "deg",
+     "elevator travel, about 15 to 30 deg on transports"},
+    {"engine_time_constant_s", &ActuatorData::engine_time_constant_s, 0, 60, "s",
+     "first-order engine lag, 0 for none; turbofans take seconds to spool"},
+    {"elevator_time_constant_s", &ActuatorData::elevator_time_constant_s, 0, 5, "s",
+     "first-order elevator servo, 0 for none; hydraulic servos take 0.02 to 0.1 s"},
+    {"elevator_rate_max_degps", &ActuatorData::elevator_rate_max_degps, 0, 1000, "deg/s",
+     "elevator rate limit, 0 for none; about 30 to 60 deg/s on transports"},
+};
+
+template <class F>
+std::string describe_range(const F& f, bool magnitude) {
+  const std::string unit = f.unit[0] != '\0' ? std::string(" ") + f.unit : "";
+  return fmt::format("{} must be from {:g} to {:g}{} ({})", magnitude ? "its magnitude" : "it",
+                     f.low, f.high, unit, f.why);
+}
+
 std::string describe_range(const Field& f) {
   const std::string unit = f.unit[0] != '\0' ? std::string(" ") + f.unit : "";
   return fmt::format("{} must be from {:g} to {:g}{} ({})", f.magnitude ? "its magnitude" : "it",
@@ -74,7 +105,35 @@ bool in_range(double value, const Field& f) {
 
 }  // namespace
 
+namespace {
+
+void validate_actuators(const AircraftData& aircraft) {
+  const ActuatorData& a = *aircraft.actuators;
+  for (const ActuatorField& field : kActuatorFields) {
+    const double value = (a.*field.member).value;
+    if (!std::isfinite(value) || value < field.low || value > field.high) {
+      throw InputError(fmt::format("aircraft '{}': field 'actuators.{}' = {:g} is out of range: {}",
+                                   aircraft.name, field.key, value, describe_range(field, false)));
+    }
+  }
+  if (!(a.thrust_to_weight_min.value < a.thrust_to_weight_max.value)) {
+    throw InputError(
+        fmt::format("aircraft '{}': field 'actuators.thrust_to_weight_min' = {:g} must be below "
+                    "'actuators.thrust_to_weight_max' = {:g}",
+                    aircraft.name, a.thrust_to_weight_min.value, a.thrust_to_weight_max.value));
+  }
+  if (a.elevator_rate_max_degps.value > 0.0 && !(a.elevator_time_constant_s.value > 0.0)) {
+    throw InputError(
+        fmt::format("aircraft '{}': field 'actuators.elevator_rate_max_degps' needs "
+                    "'actuators.elevator_time_constant_s' > 0 (a rate limit acts on the servo)",
+                    aircraft.name));
+  }
+}
+
+}  // namespace
+
 void validate(const AircraftData& aircraft) {
+  if (aircraft.actuators) validate_actuators(aircraft);
   for (const Field& field : kFields) {
     const double value = (aircraft.*field.member).value;
     if (!std::isfinite(value)) {
@@ -179,6 +238,30 @@ void check_level_trims(const AircraftData& a) {
   }
 }
 
+namespace {
+
+// README, Reconstruction, "Actuators".
+ActuatorData dc8_actuators(double mass_kg, double gravity_mps2) {
+  constexpr double lbf = 4.4482216152605;  // N
+  const double static_thrust_N = 4.0 * 18000.0 * lbf;
+  ActuatorData a;
+  a.thrust_to_weight_max = {
+      0.80 * static_thrust_N / (mass_kg * gravity_mps2),
+      "four Pratt & Whitney JT3D-3B turbofans (DC-8-50/-61), 18,000 lbf static take-off thrust "
+      "each (320.3 kN, T/W 0.379 at 190,000 lb); derated to 80 % at Mach 0.38, sea level: "
+      "assumed, a typical low-bypass turbofan thrust lapse"};
+  a.thrust_to_weight_min = {0.0,
+                            "idle thrust neglected (a few per cent of the maximum); no "
+                            "reverse thrust in flight"};
+  a.elevator_max_deg = {25.0, "assumed: a typical jet-transport elevator travel"};
+  a.engine_time_constant_s = {1.5, "assumed: first-order turbofan response near full power"};
+  a.elevator_time_constant_s = {0.05, "assumed: a hydraulic elevator servo"};
+  a.elevator_rate_max_degps = {40.0, "assumed: a typical jet-transport elevator rate limit"};
+  return a;
+}
+
+}  // namespace
+
 AircraftData dc8_default() {
   const std::string teper = "Teper, NASA CR-96008 (1969), DC-8 as transcribed in public models";
   const std::string calibrated = "calibrated to ";
@@ -217,17 +300,75 @@ AircraftData dc8_default() {
   a.CL_delta_e.value = 0.3390894347;
   a.Cm_alpha.value = -2.203641073;
   a.CL0.value = 0.2874927395;
+  a.actuators = dc8_actuators(a.mass_kg.value, a.gravity_mps2.value);
   return a;
 }
 
 // ---- JSON --------------------------------------------------------------------------------------
+
+namespace {
+
+// A number, or {"value": number, "source": string}, of field `key`.
+SourcedValue sourced_value(const nlohmann::json& entry, std::string_view where,
+                           const std::string& key) {
+  SourcedValue target;
+  const nlohmann::json* number = &entry;
+  if (entry.is_object()) {
+    for (const auto& [name, value] : entry.items()) {
+      if (name != "value" && name != "source") {
+        throw InputError(fmt::format("{}: field '{}' has unknown key '{}'", where, key, name));
+      }
+    }
+    if (!entry.contains("value")) {
+      throw InputError(fmt::format("{}: field '{}' has no 'value'", where, key));
+    }
+    number = &entry["value"];
+    if (entry.contains("source")) {
+      if (!entry["source"].is_string()) {
+        throw InputError(fmt::format("{}: field '{}.source' must be a string", where, key));
+      }
+      target.source = entry["source"].get<std::string>();
+    }
+  }
+  if (!number->is_number()) {
+    // JSON has no NaN or Infinity; a string such as "nan" lands here too.
+    throw InputError(
+        fmt::format("{}: field '{}' must be a number, got {}", where, key, number->type_name()));
+  }
+  target.value = number->get<double>();
+  return target;
+}
+
+ActuatorData actuators_from_json(const nlohmann::json& section, std::string_view where) {
+  if (!section.is_object()) {
+    throw InputError(fmt::format("{}: field 'actuators' must be an object", where));
+  }
+  std::set<std::string> known;
+  for (const ActuatorField& field : kActuatorFields) known.insert(field.key);
+  for (const auto& [key, value] : section.items()) {
+    if (!known.contains(key)) {
+      throw InputError(fmt::format("{}: unknown key 'actuators.{}'", where, key));
+    }
+  }
+  ActuatorData a;
+  for (const ActuatorField& field : kActuatorFields) {
+    const std::string key = std::string("actuators.") + field.key;
+    if (!section.contains(field.key)) {
+      throw InputError(fmt::format("{}: missing key '{}'", where, key));
+    }
+    a.*field.member = sourced_value(section[field.key], where, key);
+  }
+  return a;
+}
+
+}  // namespace
 
 AircraftData aircraft_from_json(const nlohmann::json& document, std::string_view where) {
   if (!document.is_object()) {
     throw InputError(fmt::format("{}: the document must be a JSON object", where));
   }
   AircraftData a;
-  std::set<std::string> known = {"name"};
+  std::set<std::string> known = {"name", "actuators"};
   for (const Field& field : kFields) known.insert(field.key);
   for (const auto& [key, value] : document.items()) {
     if (!known.contains(key)) {
@@ -246,34 +387,10 @@ AircraftData aircraft_from_json(const nlohmann::json& document, std::string_view
     if (!document.contains(field.key)) {
       throw InputError(fmt::format("{}: missing key '{}'", where, field.key));
     }
-    const nlohmann::json& entry = document[field.key];
-    SourcedValue& target = a.*field.member;
-    const nlohmann::json* number = &entry;
-    if (entry.is_object()) {
-      for (const auto& [key, value] : entry.items()) {
-        if (key != "value" && key != "source") {
-          throw InputError(
-              fmt::format("{}: field '{}' has unknown key '{}'", where, field.key, key));
-        }
-      }
-      if (!entry.contains("value")) {
-        throw InputError(fmt::format("{}: field '{}' has no 'value'", where, field.key));
-      }
-      number = &entry["value"];
-      if (entry.contains("source")) {
-        if (!entry["source"].is_string()) {
-          throw InputError(fmt::format("{}: field '{}.source' must be a string", where, field.key));
-        }
-        target.source = entry["source"].get<std::string>();
-      }
-    }
-    if (!number->is_number()) {
-      // JSON has no NaN or Infinity; a string such as "nan" lands here too.
-      throw InputError(fmt::format("{}: field '{}' must be a number, got {}", where, field.key,
-                                   number->type_name()));
-    }
-    target.value = number->get<double>();
+    a.*field.member = sourced_value(document[field.key], where, field.key);
   }
+  if (document.contains("actuators"))
+    a.actuators = actuators_from_json(document["actuators"], where);
   validate(a);
   check_level_trims(a);  // rejects data the model cannot use before anything runs on it
   return a;
@@ -417,6 +534,13 @@ nlohmann::json to_json(const AircraftData& a) {
   for (const Field& field : kFields) {
     const SourcedValue& v = a.*field.member;
     document[field.key] = {{"value", v.value}, {"source", v.source}};
+  }
+  if (a.actuators) {
+    nlohmann::json& section = document["actuators"];
+    for (const ActuatorField& field : kActuatorFields) {
+      const SourcedValue& v = (*a.actuators).*field.member;
+      section[field.key] = {{"value", v.value}, {"source", v.source}};
+    }
   }
   return document;
 }

@@ -25,6 +25,10 @@ Plant::Plant(const AircraftData& aircraft, Actuators actuators)
       actuators_(actuators),
       aircraft_(aircraft),
       elevator_(ElevatorMap(aircraft)) {
+  // Without limits of its own the run reports against the aircraft file's, when it has them.
+  if (!actuators_.limits && aircraft.actuators) {
+    actuators_.limits = actuator_limits(*aircraft.actuators);
+  }
   check_actuators(actuators_);
 }
 

@@ -28,8 +28,11 @@ struct ActuatorLimits {
 // thrust, negative or not below the maximum).
 void validate(const ActuatorLimits& limits);
 
-// The DC-8's (README, Reconstruction: four JT3D-3B, derating, elevator travel; assumed values
-// are labelled there).
+// The limits of an aircraft file's "actuators" section, in the units of the model.
+ActuatorLimits actuator_limits(const ActuatorData& data);
+
+// The DC-8's: actuator_limits of dc8_default() (README, Reconstruction: four JT3D-3B, derating,
+// elevator travel; assumed values are labelled there).
 ActuatorLimits dc8_actuator_limits();
 
 // ideal: the paper (controls act as commanded, unbounded; limits are only reported);
@@ -43,6 +46,9 @@ struct Actuators {
   std::optional<ActuatorLimits> limits;  // required for `limited`; reported against when given
   bool dynamics = false;  // limited only: engine lag and elevator servo with its rate limit
 };
+
+// `mode` with the aircraft's limits when its file has them (none otherwise).
+Actuators actuators_of(const AircraftData& aircraft, ActuatorMode mode, bool dynamics = false);
 
 nlohmann::json to_json(const ActuatorLimits& limits);
 

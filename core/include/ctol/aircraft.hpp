@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -14,6 +15,17 @@ namespace ctol {
 struct SourcedValue {
   double value = 0.0;
   std::string source;
+};
+
+// What the engines and the elevator can do, as the aircraft file gives it (actuators.hpp turns
+// it into the limits a run uses). Thrust as T/(m g) at the flight condition, angles in deg.
+struct ActuatorData {
+  SourcedValue thrust_to_weight_max;
+  SourcedValue thrust_to_weight_min;
+  SourcedValue elevator_max_deg;
+  SourcedValue engine_time_constant_s;    // 0: no lag
+  SourcedValue elevator_time_constant_s;  // 0: no servo
+  SourcedValue elevator_rate_max_degps;   // 0: no rate limit (needs a servo)
 };
 
 // Rigid-body and aerodynamic data of a conventional aircraft, SI units, angles in rad.
@@ -36,6 +48,9 @@ struct AircraftData {
   SourcedValue Cm_q;         // per (q cbar / 2V)
   SourcedValue Cm_alphadot;  // per (alphadot cbar / 2V)
   SourcedValue Cm_delta_e;   // 1/rad
+  // The optional "actuators" section: without it a run reports no limits and cannot be
+  // `limited` (actuators.hpp).
+  std::optional<ActuatorData> actuators;
 };
 
 // Lift and drag after the elevator (and alphadot) are eliminated in favour of the moment M,
@@ -83,9 +98,11 @@ AircraftData dc8_default();
 void validate(const AircraftData& aircraft);
 
 // JSON with the field names of AircraftData (e.g. "mass_kg"); each value is a number or
-// {"value": number, "source": string}. Unknown or missing keys, wrong types, non-finite or
-// out-of-range values, derived constants the model cannot use (scale) and missing level trims
-// (check_level_trims) throw InputError naming the field.
+// {"value": number, "source": string}; an optional "actuators" object holds the fields of
+// ActuatorData likewise (all of them, each in its range, the minimum thrust below the maximum).
+// Unknown or missing keys, wrong types, non-finite or out-of-range values, derived constants the
+// model cannot use (scale) and missing level trims (check_level_trims) throw InputError naming the
+// field.
 AircraftData aircraft_from_json(const nlohmann::json& document,
                                 std::string_view where = "aircraft");
 // As aircraft_from_json, and before it: a file over 1 MiB is not parsed; a key given twice, a

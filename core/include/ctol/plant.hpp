@@ -15,6 +15,7 @@ namespace ctol {
 class Plant {
  public:
   // From aircraft data: eqs (6)-(10) of scale(aircraft), and the elevator angle of every control.
+  // Limits not given in `actuators` are the aircraft file's "actuators" section, if it has one.
   explicit Plant(const AircraftData& aircraft, Actuators actuators = {});
   // From a scaled model alone (e.g. an eps = 0 approximation): no elevator angle is known, so
   // only ideal actuators are possible (InputError for `limited`).
