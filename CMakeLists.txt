@@ -1,25 +1,30 @@
-cmake_minimum_required(VERSION 3.20)
+cmake_minimum_required(VERSION 3.21)  # PROJECT_IS_TOP_LEVEL
 project(ctol VERSION 0.1.0 LANGUAGES CXX
         DESCRIPTION "Reproduction of Al-Hiddabi and McClamroch, aggressive longitudinal aircraft tracking")
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE)
+# A default build type only for the suite's own build: a project that adds ctol keeps its own.
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 endif()
 
 option(CTOL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CTOL_BUILD_SUITE "Build the tests, experiments and benchmarks (default: when top level)"
+       ${PROJECT_IS_TOP_LEVEL})
 option(CTOL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
+# What libctol_core needs, and so what its package config looks for (cmake/ctolConfig.cmake.in).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(Catch2 2 REQUIRED)
 
+# Warnings and sanitizers for the suite's own targets only, never passed on to a consumer.
 add_library(ctol_warnings INTERFACE)
 target_compile_options(ctol_warnings INTERFACE -Wall -Wextra -Wpedantic)
 if(CTOL_SANITIZE)
@@ -29,41 +34,85 @@ if(CTOL_SANITIZE)
 endif()
 
 # ---- the shared core ------------------------------------------------------------------------
+include(GNUInstallDirs)
 file(GLOB CTOL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/src/*.cpp)
 add_library(ctol_core ${CTOL_CORE_SOURCES})
 add_library(ctol::core ALIAS ctol_core)
-target_include_directories(ctol_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
+set_target_properties(ctol_core PROPERTIES EXPORT_NAME core)
+target_compile_features(ctol_core PUBLIC cxx_std_20)
+target_include_directories(ctol_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/core/include>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The public headers use Eigen and nlohmann/json_fwd.hpp; fmt and SUNDIALS stay in the sources.
 target_link_libraries(ctol_core
-  PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json ctol_warnings
-  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE fmt::fmt $<BUILD_INTERFACE:ctol_warnings>
+          SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
 
+# ---- install: headers, libctol_core and a package config for find_package(ctol) -------------
+include(CMakePackageConfigHelpers)
+set(CTOL_CONFIG_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ctol)
+install(TARGETS ctol_core EXPORT ctolTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/core/include/ctol
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT ctolTargets NAMESPACE ctol:: DESTINATION ${CTOL_CONFIG_DIR})
+configure_package_config_file(cmake/ctolConfig.cmake.in ${PROJECT_BINARY_DIR}/ctolConfig.cmake
+                              INSTALL_DESTINATION ${CTOL_CONFIG_DIR})
+# 0.x: a new minor version may change the API.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/ctolConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/ctolConfig.cmake ${PROJECT_BINARY_DIR}/ctolConfigVersion.cmake
+        DESTINATION ${CTOL_CONFIG_DIR})
+
+if(NOT CTOL_BUILD_SUITE)
+  return()
+endif()
+
+# ==== the suite: experiments, tests, benchmarks (top level only) =============================
+find_package(CLI11 REQUIRED)
+find_package(Catch2 2 REQUIRED)
+
+# Headers every test or experiment translation unit parses; precompiled once per target (the
+# experiments share one) they are most of a clean build's parsing time.
+set(CTOL_SUITE_PCH <vector> <string> <filesystem> <Eigen/Dense> <fmt/format.h> <nlohmann/json.hpp>)
+
 # ---- experiments: one program per figure or study ------------------------------------------
-set(CTOL_RESULTS_DIR ${CMAKE_BINARY_DIR}/results)
+set(CTOL_RESULTS_DIR ${PROJECT_BINARY_DIR}/results)
 file(GLOB CTOL_EXPERIMENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/experiments/*.cpp)
 list(FILTER CTOL_EXPERIMENT_SOURCES EXCLUDE REGEX ".*/experiment_common\\.cpp$")
 # The shared command line and error handling, compiled once (CLI11 is a heavy header).
 add_library(ctol_experiment_common STATIC ${CMAKE_CURRENT_SOURCE_DIR}/experiments/experiment_common.cpp)
-target_link_libraries(ctol_experiment_common PUBLIC ctol::core CLI11::CLI11)
+target_link_libraries(ctol_experiment_common PUBLIC ctol::core CLI11::CLI11 fmt::fmt
+                                             PRIVATE ctol_warnings)
 target_compile_definitions(ctol_experiment_common PRIVATE CTOL_RESULTS_DIR="${CTOL_RESULTS_DIR}")
+target_precompile_headers(ctol_experiment_common PRIVATE ${CTOL_SUITE_PCH} <CLI/CLI.hpp>)
 set(CTOL_EXPERIMENTS "")
 foreach(source ${CTOL_EXPERIMENT_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE ctol_experiment_common)
+  target_link_libraries(${name} PRIVATE ctol_experiment_common ctol_warnings)
   target_compile_definitions(${name} PRIVATE CTOL_RESULTS_DIR="${CTOL_RESULTS_DIR}"
                                              CTOL_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  target_precompile_headers(${name} REUSE_FROM ctol_experiment_common)
   list(APPEND CTOL_EXPERIMENTS ${name})
 endforeach()
 
 # ---- tests ----------------------------------------------------------------------------------
 enable_testing()
 include(Catch)
-file(GLOB CTOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp)
-add_executable(ctol_tests ${CTOL_TEST_SOURCES})
-target_link_libraries(ctol_tests PRIVATE ctol::core Catch2::Catch2)
+file(GLOB CTOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.cpp)
+# Catch2's own main, compiled once and without optimisation: it is only the test runner.
+add_library(ctol_test_main OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/tests/main.cpp)
+target_link_libraries(ctol_test_main PRIVATE Catch2::Catch2 ctol_warnings)
+target_compile_options(ctol_test_main PRIVATE $<$<CONFIG:Release>:-O0>)
+add_executable(ctol_tests ${CTOL_TEST_SOURCES} $<TARGET_OBJECTS:ctol_test_main>)
+target_link_libraries(ctol_tests PRIVATE ctol::core Catch2::Catch2 fmt::fmt ctol_warnings)
 target_compile_definitions(ctol_tests PRIVATE CTOL_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-                                             CTOL_BINARY_DIR="${CMAKE_BINARY_DIR}")
+                                             CTOL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_precompile_headers(ctol_tests PRIVATE ${CTOL_SUITE_PCH} <catch2/catch.hpp>)
 # The experiment tests run the programs.
 add_dependencies(ctol_tests ${CTOL_EXPERIMENTS})
 catch_discover_tests(ctol_tests)
@@ -71,8 +120,34 @@ catch_discover_tests(ctol_tests)
 # Every experiment also runs as a smoke test on a short horizon (Drake's habit: examples never rot).
 foreach(name ${CTOL_EXPERIMENTS})
   add_test(NAME smoke.${name}
-           COMMAND ${name} --smoke --out ${CMAKE_BINARY_DIR}/smoke/${name})
+           COMMAND ${name} --smoke --out ${PROJECT_BINARY_DIR}/smoke/${name})
 endforeach()
+
+# The core as others use it: install it into a folder of the build tree, then configure, build and
+# run tests/consumer against that installed tree alone (find_package(ctol)), in this order.
+set(CTOL_CONSUMER_PREFIX ${PROJECT_BINARY_DIR}/consumer/install)
+set(CTOL_CONSUMER_BUILD ${PROJECT_BINARY_DIR}/consumer/build)
+set(CTOL_CONSUMER_FLAGS "")
+if(CTOL_SANITIZE)  # libctol_core then needs the sanitizer runtimes, which it does not pass on
+  set(CTOL_CONSUMER_FLAGS -DCMAKE_CXX_FLAGS=-fsanitize=address,undefined
+                          -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined)
+endif()
+add_test(NAME consumer.install
+         COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${CTOL_CONSUMER_PREFIX}
+                 --config $<CONFIG>)
+add_test(NAME consumer.configure
+         COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/tests/consumer -B ${CTOL_CONSUMER_BUILD}
+                 -G ${CMAKE_GENERATOR} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -DCMAKE_BUILD_TYPE=$<CONFIG> -DCMAKE_PREFIX_PATH=${CTOL_CONSUMER_PREFIX}
+                 ${CTOL_CONSUMER_FLAGS})
+add_test(NAME consumer.build COMMAND ${CMAKE_COMMAND} --build ${CTOL_CONSUMER_BUILD})
+add_test(NAME consumer.run COMMAND ${CTOL_CONSUMER_BUILD}/ctol_consumer)
+set_tests_properties(consumer.install PROPERTIES FIXTURES_SETUP ctol_installed)
+set_tests_properties(consumer.configure PROPERTIES FIXTURES_REQUIRED ctol_installed
+                                                   FIXTURES_SETUP ctol_consumer_configured)
+set_tests_properties(consumer.build PROPERTIES FIXTURES_REQUIRED ctol_consumer_configured
+                                               FIXTURES_SETUP ctol_consumer_built)
+set_tests_properties(consumer.run PROPERTIES FIXTURES_REQUIRED ctol_consumer_built)
 
 # ---- benchmarks -----------------------------------------------------------------------------
 if(CTOL_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench)
@@ -80,7 +155,7 @@ if(CTOL_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench)
   if(CTOL_BENCH_SOURCES)
     find_package(benchmark REQUIRED)
     add_executable(ctol_bench ${CTOL_BENCH_SOURCES})
-    target_link_libraries(ctol_bench PRIVATE ctol::core benchmark::benchmark)
+    target_link_libraries(ctol_bench PRIVATE ctol::core benchmark::benchmark ctol_warnings)
     # Run once with a minimal time so no benchmark rots.
     add_test(NAME smoke.ctol_bench COMMAND ctol_bench --benchmark_min_time=0.000001)
   endif()

@@ -80,8 +80,8 @@ bench: build
 	else echo "bench: nothing yet"; fi
 
 format:
-	clang-format -i core/include/ctol/*.hpp core/src/*.cpp experiments/*.cpp experiments/*.hpp \
-	  tests/*.cpp $(wildcard bench/*.cpp)
+	clang-format -i core/include/ctol/*.hpp core/src/*.hpp core/src/*.cpp experiments/*.cpp experiments/*.hpp \
+	  tests/*.cpp tests/consumer/*.cpp $(wildcard bench/*.cpp)
 
 clean:
 	rm -rf $(BUILD) $(SANITIZE)

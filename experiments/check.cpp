@@ -5,6 +5,7 @@
 #include <map>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "ctol/errors.hpp"
 #include "ctol/results_io.hpp"

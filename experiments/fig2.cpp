@@ -1,6 +1,7 @@
 // `make fig2` / `make fig3`: feedback only (eqs (25)-(26)), speed step 100 -> 130 m/s with the NOE
 // manoeuvre (43), printed gains and the suite's own LQR gains. Data for Figs 2 and 3.
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "ctol/errors.hpp"
 #include "ctol/normal_form.hpp"

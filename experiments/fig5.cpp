@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "ctol/collocation_inversion.hpp"
 #include "ctol/results_io.hpp"

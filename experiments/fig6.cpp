@@ -4,6 +4,7 @@
 //   exact_initial_state       (0, 0, 0, eta_s(0)), where the paper's result 1 says tracking is
 //   exact; feedback_only_same_gains  the printed initial state and gains without the feedforward.
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "ctol/errors.hpp"
 #include "ctol/results_io.hpp"

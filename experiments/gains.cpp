@@ -1,6 +1,8 @@
 // `make gains`: the suite's LQR gains beside the printed ones, and the nominal pitch row
 // (a42, a43, a44) that the printed gains imply (RECONSTRUCTION section 3).
 #include <fmt/format.h>
+#include <Eigen/Eigenvalues>
+#include <nlohmann/json.hpp>
 
 #include "ctol/gain_fit.hpp"
 #include "ctol/results_io.hpp"

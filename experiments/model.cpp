@@ -1,5 +1,6 @@
 // `make model`: the scaled constants, level trims and the nominal system (24) of an aircraft.
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "ctol/calibration.hpp"
 #include "ctol/normal_form.hpp"

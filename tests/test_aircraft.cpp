@@ -4,6 +4,7 @@
 #include <limits>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "ctol/aircraft.hpp"
 #include "ctol/errors.hpp"

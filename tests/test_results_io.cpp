@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "ctol/errors.hpp"
 #include "ctol/results_io.hpp"

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
 #include "ctol/control_transform.hpp"
 
 namespace ctol {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "ctol/control_transform.hpp"
 #include "ctol/errors.hpp"

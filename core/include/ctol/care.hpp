@@ -8,6 +8,9 @@
 // only). Sizes n = 2, 4 with one input run on fixed-size Eigen types, with no heap use besides
 // the returned matrices; every other size runs the same code on dynamic types.
 //
+// The inputs are Eigen::Ref, so fixed-size callers (Matrix4d, Vector4d, ...) pass their storage
+// without a heap copy (as Drake's LQR does).
+//
 // Errors: InputError for malformed data (sizes, non-finite entries, Q or R not symmetric, R not
 // positive definite, Q not positive semidefinite); DesignError when no stabilising solution can
 // be computed ((A, B) not stabilisable, (A, Q^{1/2}) not detectable, a Hamiltonian eigenvalue on
@@ -15,7 +18,7 @@
 // starts with "CARE:" and names the matrix, size or eigenvalue at fault.
 #pragma once
 
-#include <Eigen/Dense>
+#include <Eigen/Core>
 
 namespace ctol {
 
@@ -30,8 +33,10 @@ struct CareSolution {
 
 // Stabilising solution of A'P + PA - P B R^-1 B' P + Q = 0 (paper eq 27).
 // A n x n, B n x m, Q n x n symmetric PSD, R m x m symmetric PD.
-CareSolution solve_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                        const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R);
+CareSolution solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                        const Eigen::Ref<const Eigen::MatrixXd>& B,
+                        const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                        const Eigen::Ref<const Eigen::MatrixXd>& R);
 
 struct LqrDesign {
   Eigen::MatrixXd K;  // m x n, K = R^-1 B' P, for the control law u = -K x
@@ -41,7 +46,9 @@ struct LqrDesign {
 };
 
 // K = R^-1 B' P, closed-loop eigenvalues of A - B K. Same checks and errors as solve_care.
-LqrDesign design_lqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
-                     const Eigen::MatrixXd& R);
+LqrDesign design_lqr(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                     const Eigen::Ref<const Eigen::MatrixXd>& B,
+                     const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                     const Eigen::Ref<const Eigen::MatrixXd>& R);
 
 }  // namespace ctol

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include <Eigen/Core>
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "ctol/commands.hpp"
 #include "ctol/tracking_controller.hpp"

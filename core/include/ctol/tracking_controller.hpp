@@ -3,7 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "ctol/care.hpp"
 #include "ctol/commands.hpp"

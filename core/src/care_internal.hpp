@@ -1,0 +1,67 @@
+// Private to the CARE solver (not installed): what care.cpp shares with the translation units
+// that instantiate the solver for each size (care_fixed2.cpp, care_fixed4.cpp, care_dynamic.cpp).
+// Each size is its own translation unit because every fixed size instantiates Eigen's
+// decompositions afresh: in one file they took about 4 minutes and 3 GB to compile.
+#pragma once
+
+#include <complex>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "ctol/care.hpp"
+
+namespace ctol::care_detail {
+
+using ConstMatrixRef = Eigen::Ref<const Eigen::MatrixXd>;
+
+// Tolerances. All relative, so the checks do not depend on the units of the model.
+inline constexpr double kSymmetryTol = 1e-10;  // ||X - X'||_F / ||X||_F
+inline constexpr double kPsdTol =
+    1e-12;  // smallest eigenvalue of Q against the largest |eigenvalue|
+// Eigenvalues of A with Re >= -kMarginalTol * ||A||_F get the PBH tests. Loose (~sqrt(eps)) as a
+// defective eigenvalue (the double integrator's) is only computed to about sqrt(eps).
+inline constexpr double kMarginalTol = 1e-8;
+// PBH rank threshold (pivot ratio of a column-pivoted QR), on [A - lambda I, B] with each block
+// divided by its norm so that scaling A, B or Q does not change the verdict.
+inline constexpr double kRankTol = 1e-10;
+// A Hamiltonian eigenvalue with |Re| <= kAxisTol * ||H||_F counts as on the imaginary axis: the
+// sign function's condition grows like 1/|Re|, so beyond this P would be noise anyway.
+inline constexpr double kAxisTol = 1e-10;
+// After a failure, a Hamiltonian eigenvalue this near the axis is named as the cause. Looser, as
+// stable and unstable eigenvalues nearly coalesce there and are computed only to ~sqrt(eps).
+inline constexpr double kAxisDiagnosisTol = 1e-6;
+// Rank threshold of [W12; W22 + I] in the least squares for P. Only rounding level: a nearly
+// singular matrix still gives a valid, if huge, P, which the residual check then vets.
+inline constexpr double kGraphTol = 1e-13;
+inline constexpr int kMaxSignIterations = 100;
+// Newton steps on the CARE are taken while the relative residual is above kRefineAbove.
+inline constexpr double kRefineAbove = 1e-13;
+inline constexpr int kMaxRefinements = 3;
+// Relative accuracy asked of sign(H) (Higham's stopping test); and below kSignStallTol, a change
+// that stops decreasing is taken as rounding level.
+inline constexpr double kSignEta = 1e-14;
+inline constexpr double kSignStallTol = 1e-6;
+// Above this relative change, determinant scaling is used; below, plain Newton converges fastest.
+inline constexpr double kScalingOffTol = 1e-2;
+
+// The whole design on fixed-size types for (N, M) = (2, 1) and (4, 1), dynamic for
+// (Eigen::Dynamic, Eigen::Dynamic). Inputs already checked by validate_inputs (care.cpp).
+template <int N, int M>
+LqrDesign solve(const ConstMatrixRef& A, const ConstMatrixRef& B, const ConstMatrixRef& Q,
+                const ConstMatrixRef& R);
+
+// "1.5" or "1.5+2i": eigenvalues in messages.
+std::string str(std::complex<double> z);
+
+[[noreturn]] void throw_on_axis(std::complex<double> lambda, double norm_h, double tol,
+                                const std::string& why);
+
+// Failure path of the solver: blames the Hamiltonian eigenvalue nearest the imaginary axis when
+// it is close enough to be the likely cause, else reports `what`.
+[[noreturn]] void fail(const Eigen::MatrixXd& H, const std::string& what);
+
+// Newton step X for the CARE at P: (A - G P)' X + X (A - G P) = -residual(P).
+Eigen::MatrixXd newton_correction(const Eigen::MatrixXd& F, const Eigen::MatrixXd& residual);
+
+}  // namespace ctol::care_detail
