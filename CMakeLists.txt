@@ -48,6 +48,9 @@ target_link_libraries(ctol_core
   PRIVATE fmt::fmt $<BUILD_INTERFACE:ctol_warnings>
           SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
+# What most core sources parse, precompiled once (the installed headers do not depend on it).
+target_precompile_headers(ctol_core PRIVATE <cmath> <string> <vector> <Eigen/Core> <fmt/format.h>
+                                            <nlohmann/json.hpp>)
 
 # ---- install: headers, libctol_core and a package config for find_package(ctol) -------------
 include(CMakePackageConfigHelpers)

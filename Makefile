@@ -7,6 +7,10 @@ JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 RESULTS    := $(BUILD)/results
 FIGURES    := $(BUILD)/figures
 GNUPLOT    := gnuplot -e "results='$(RESULTS)'; figures='$(FIGURES)'"
+# Ninja keeps both cores busy (make waits for a whole library before compiling what uses it);
+# make when Ninja is missing. Only a new build folder gets it: an existing one keeps its generator.
+GENERATOR  ?= $(if $(shell command -v ninja 2>/dev/null),Ninja,Unix Makefiles)
+generator   = $(if $(wildcard $(1)/CMakeCache.txt),,-G "$(GENERATOR)")
 
 .PHONY: all deps configure build test test-sanitize figures check bench clean \
         model gains fig2 fig3 fig5 fig6 fig7 format
@@ -17,10 +21,10 @@ deps:
 	@scripts/install-deps.sh
 
 $(BUILD)/CMakeCache.txt: | deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake -S . -B $(BUILD) $(call generator,$(BUILD)) -DCMAKE_BUILD_TYPE=Release
 
 configure: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake -S . -B $(BUILD) $(call generator,$(BUILD)) -DCMAKE_BUILD_TYPE=Release
 
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
@@ -30,7 +34,7 @@ test: build
 
 # The same tests under AddressSanitizer and UndefinedBehaviorSanitizer, in a build of their own.
 test-sanitize: deps
-	cmake -S . -B $(SANITIZE) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DCTOL_SANITIZE=ON \
+	cmake -S . -B $(SANITIZE) $(call generator,$(SANITIZE)) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DCTOL_SANITIZE=ON \
 	      -DCTOL_BUILD_BENCHMARKS=OFF
 	cmake --build $(SANITIZE) -j $(JOBS)
 	cd $(SANITIZE) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \

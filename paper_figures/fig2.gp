@@ -7,8 +7,8 @@ set xlabel "time t (s)"
 set ylabel "total tracking error sqrt(e_X^2 + e_Z^2) (m)"
 set xrange [0:120]
 set yrange [0:*]
-plotcmd = "plot data using 1:10 with lines lw 2 lc rgb '#1f77b4' title 'printed gains k', \
-  lqr using 1:10 with lines lw 1.5 dt 2 lc rgb '#d62728' title 'suite LQR gains (Q, R of the paper)'"
+plotcmd = "plot data using 't_s':'total_error_m' with lines lw 2 lc rgb '#1f77b4' title 'printed gains k', \
+  lqr using 't_s':'total_error_m' with lines lw 1.5 dt 2 lc rgb '#d62728' title 'suite LQR gains (Q, R of the paper)'"
 set terminal pngcairo size 1000,600 font "Sans,11"
 set output figures . "/fig2.png"
 @plotcmd

@@ -7,11 +7,11 @@ set xlabel "time t (s)"
 set xrange [0:120]
 do_plot = "set multiplot layout 2,1 title 'Fig 6: NOE manoeuvre, feedback plus feedforward control'; \
   set ylabel 'total error (m)'; set yrange [0:*]; unset logscale y; \
-  plot paper using 1:10 with lines lw 2 lc rgb '#1f77b4' title 'printed initial state (0, 130, 0, 0, 0.0227, 0)'; \
+  plot paper using 't_s':'total_error_m' with lines lw 2 lc rgb '#1f77b4' title 'printed initial state (0, 130, 0, 0, 0.0227, 0)'; \
   set ylabel 'total error (m), log scale'; set logscale y; set yrange [1e-10:100]; set format y '10^{%L}'; \
-  plot paper using 1:10 with lines lw 2 lc rgb '#1f77b4' title 'printed initial state', \
-       exact using 1:10 with lines lw 2 lc rgb '#2ca02c' title 'exact initial state (0, 0, 0, eta_s(0))', \
-       nofeed using 1:10 with lines lw 2 dt 2 lc rgb '#d62728' title 'same gains, no feedforward'; \
+  plot paper using 't_s':'total_error_m' with lines lw 2 lc rgb '#1f77b4' title 'printed initial state', \
+       exact using 't_s':'total_error_m' with lines lw 2 lc rgb '#2ca02c' title 'exact initial state (0, 0, 0, eta_s(0))', \
+       nofeed using 't_s':'total_error_m' with lines lw 2 dt 2 lc rgb '#d62728' title 'same gains, no feedforward'; \
   unset multiplot; unset logscale y; set format y"
 set terminal pngcairo size 1000,800 font "Sans,11"
 set output figures . "/fig6.png"

@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  cmake g++ make pkg-config
+  cmake g++ make ninja-build pkg-config
   libeigen3-dev libsundials-dev libfmt-dev catch2 libbenchmark-dev
   nlohmann-json3-dev libcli11-dev gnuplot-nox
 )

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
-#include <Eigen/Dense>
+#include <Eigen/LU>
 
 #include "ctol/errors.hpp"
 #include "ctol/normal_form.hpp"

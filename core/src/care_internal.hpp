@@ -1,5 +1,6 @@
-// Private to the CARE solver (not installed): what care.cpp shares with the translation units
-// that instantiate the solver for each size (care_fixed2.cpp, care_fixed4.cpp, care_dynamic.cpp).
+// Private to the CARE solver (not installed): what its translation units share. care.cpp holds the
+// public functions and the input checks, and dispatches to the solver instantiated for the size
+// (care_fixed2.cpp, care_fixed4.cpp, care_dynamic.cpp; the steps are in care_steps.hpp).
 // Each size is its own translation unit because every fixed size instantiates Eigen's
 // decompositions afresh: in one file they took about 4 minutes and 3 GB to compile.
 #pragma once
@@ -54,6 +55,9 @@ LqrDesign solve(const ConstMatrixRef& A, const ConstMatrixRef& B, const ConstMat
 // "1.5" or "1.5+2i": eigenvalues in messages.
 std::string str(std::complex<double> z);
 
+// The rest is defined in care_dynamic.cpp, as it runs on dynamic types whatever the size.
+
+// DesignError: a Hamiltonian eigenvalue on or numerically at the imaginary axis.
 [[noreturn]] void throw_on_axis(std::complex<double> lambda, double norm_h, double tol,
                                 const std::string& why);
 

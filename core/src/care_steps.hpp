@@ -9,7 +9,9 @@
 #include <utility>
 
 #include <fmt/format.h>
-#include <Eigen/Dense>
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 
 #include "care_internal.hpp"
 #include "ctol/errors.hpp"

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "ctol/errors.hpp"
+#include "inversion_history.hpp"
 
 namespace ctol {
 namespace {
@@ -34,14 +35,6 @@ Eigen::Matrix2d field_jacobian(const Sample& s) {
   Eigen::Matrix2d J;
   J << 0.0, 1.0, s.F_theta, s.F_omega;
   return J;
-}
-
-std::string format_history(const std::vector<InversionIteration>& history) {
-  std::string text;
-  for (const InversionIteration& h : history) {
-    text += fmt::format(" {}:{:.3g}", h.iteration, h.update_rad);
-  }
-  return text.empty() ? std::string(" (none)") : text;
 }
 
 // Gaussian elimination with partial pivoting on a band matrix (LAPACK's dgbtf2 and dgbtrs, band
@@ -115,118 +108,179 @@ class BandLU {
   std::vector<std::ptrdiff_t> pivot_;
 };
 
+// Newton's method on the collocation equations of theta'' = F(theta, theta', t) on a grid.
+// Unknowns (theta_0, theta'_0, theta_1, ...). Rows: the start condition, two Hermite-Simpson
+// defects per interval, the end condition: a band with two sub- and two superdiagonals.
+class CollocationNewton {
+ public:
+  CollocationNewton(const SaddleDynamics& F, const InversionGrid& grid)
+      : F_(F),
+        t_(grid.t),
+        n_(grid.t.size()),
+        m_(static_cast<std::ptrdiff_t>(2 * n_)),
+        ls_(F.stable_eigenvalue()),
+        lu_(F.unstable_eigenvalue()),
+        trim_(F.trim_theta()),
+        is_knot_(n_, false),
+        theta_(n_, trim_),  // Newton starts from trim
+        omega_(n_, 0.0),
+        right_(n_),
+        left_(n_),
+        rhs_(static_cast<std::size_t>(m_)),
+        jacobian_(m_, 2, 2) {
+    for (std::size_t i : grid.knot_index) is_knot_[i] = true;
+  }
+
+  // The Newton system at the current iterate: rhs = -residual and its Jacobian. Throws what F
+  // throws.
+  void assemble() {
+    jacobian_.clear();
+    // F one-sided: +1 where a node starts an interval, -1 where a knot ends one.
+    for (std::size_t i = 0; i < n_; ++i) {
+      right_[i] = sample(F_, theta_[i], omega_[i], t_[i], +1);
+      left_[i] = is_knot_[i] ? sample(F_, theta_[i], omega_[i], t_[i], -1) : right_[i];
+    }
+    assemble_start_row();
+    for (std::size_t k = 0; k + 1 < n_; ++k) assemble_interval_rows(k);
+    assemble_end_row();
+  }
+
+  // Factorises, solves and takes the Newton step. Returns false, and takes no step, if the
+  // Newton matrix is singular; else `update` is the step's max |delta theta| (non-finite if any
+  // component is).
+  bool take_step(double& update) {
+    if (!jacobian_.factorize()) return false;
+    jacobian_.solve(rhs_);  // rhs is now the Newton step
+    update = 0.0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const double d_theta = rhs_[2 * i];
+      update = std::isfinite(d_theta) ? std::max(update, std::abs(d_theta)) : d_theta;
+      theta_[i] += d_theta;
+      omega_[i] += rhs_[2 * i + 1];
+    }
+    return true;
+  }
+
+  std::vector<double>& theta() { return theta_; }
+  std::vector<double>& omega() { return omega_; }
+
+ private:
+  // Start: no stable component, w_s = (lu theta~ - theta') / (lu - ls) = 0.
+  void assemble_start_row() {
+    rhs_[0] = -(lu_ * (theta_[0] - trim_) - omega_[0]);
+    jacobian_(0, 0) = lu_;
+    jacobian_(0, 1) = -1.0;
+  }
+
+  // The two Hermite-Simpson defects of interval k (rows 2k+1, 2k+2), the midpoint state
+  // eliminated through the cubic Hermite interpolant (compressed form), with their derivatives.
+  void assemble_interval_rows(std::size_t k) {
+    const Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
+    const double h = t_[k + 1] - t_[k];
+    const Sample& A = right_[k];
+    const Sample& B = left_[k + 1];
+    // Midpoint state of the cubic Hermite interpolant, then its F (never at a knot).
+    const double theta_m =
+        0.5 * (theta_[k] + theta_[k + 1]) + h / 8.0 * (omega_[k] - omega_[k + 1]);
+    const double omega_m = 0.5 * (omega_[k] + omega_[k + 1]) + h / 8.0 * (A.F - B.F);
+    const Sample M = sample(F_, theta_m, omega_m, t_[k] + 0.5 * h, +1);
+    const auto r = static_cast<std::ptrdiff_t>(2 * k + 1);
+    rhs_[static_cast<std::size_t>(r)] =
+        -(theta_[k + 1] - theta_[k] - h / 6.0 * (omega_[k] + 4.0 * omega_m + omega_[k + 1]));
+    rhs_[static_cast<std::size_t>(r + 1)] =
+        -(omega_[k + 1] - omega_[k] - h / 6.0 * (A.F + 4.0 * M.F + B.F));
+    const Eigen::Matrix2d JA = field_jacobian(A), JB = field_jacobian(B), JM = field_jacobian(M);
+    const Eigen::Matrix2d dA = -I - h / 6.0 * (JA + 4.0 * JM * (0.5 * I + h / 8.0 * JA));
+    const Eigen::Matrix2d dB = I - h / 6.0 * (JB + 4.0 * JM * (0.5 * I - h / 8.0 * JB));
+    const auto c = static_cast<std::ptrdiff_t>(2 * k);
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) {
+        jacobian_(r + i, c + j) = dA(i, j);
+        jacobian_(r + i, c + 2 + j) = dB(i, j);
+      }
+    }
+  }
+
+  // End: no unstable component, w_u = (theta' - ls theta~) / (lu - ls) = 0.
+  void assemble_end_row() {
+    rhs_[static_cast<std::size_t>(m_ - 1)] = -(omega_[n_ - 1] - ls_ * (theta_[n_ - 1] - trim_));
+    jacobian_(m_ - 1, m_ - 2) = -ls_;
+    jacobian_(m_ - 1, m_ - 1) = 1.0;
+  }
+
+  const SaddleDynamics& F_;
+  const std::vector<double>& t_;
+  std::size_t n_;
+  std::ptrdiff_t m_;
+  double ls_, lu_, trim_;
+  std::vector<bool> is_knot_;
+  std::vector<double> theta_, omega_;
+  std::vector<Sample> right_, left_;
+  std::vector<double> rhs_;
+  BandLU jacobian_;
+};
+
+// After each Newton step: true once the update is below the tolerance. Throws InversionError, with
+// the update history, when the step is not finite, when the update grows (inside its basin
+// Newton's updates shrink, quadratically; a growing one means the iterate has left it, and what it
+// might still converge to need not be the bounded solution near trim; this also fires when the
+// tolerance is below rounding, where the updates stagnate), or at the iteration limit.
+bool newton_converged(const std::vector<InversionIteration>& history, const CollocationOptions& o) {
+  const int iteration = history.back().iteration;
+  const double update = history.back().update_rad;
+  if (!std::isfinite(update)) {
+    throw InversionError(
+        fmt::format("collocation inversion: Newton step {} is not finite; updates:{}", iteration,
+                    format_update_history(history)));
+  }
+  if (update < o.tolerance_rad) return true;
+  if (iteration >= 2 && update > history[history.size() - 2].update_rad) {
+    throw InversionError(fmt::format(
+        "collocation inversion: Newton diverges at iteration {} (update {:.3g} rad grew; or the "
+        "tolerance {:.3g} is below rounding); updates:{}",
+        iteration, update, o.tolerance_rad, format_update_history(history)));
+  }
+  if (iteration == o.max_iterations) {
+    throw InversionError(fmt::format(
+        "collocation inversion: Newton does not converge in {} iterations (update {:.3g} rad > "
+        "tolerance {:.3g}); updates:{}",
+        iteration, update, o.tolerance_rad, format_update_history(history)));
+  }
+  return false;
+}
+
 }  // namespace
 
 BoundedSolution invert_collocation(const SaddleDynamics& F, const CollocationOptions& o) {
   if (!(o.tolerance_rad > 0.0) || o.max_iterations < 1) {
     throw InputError("collocation inversion: bad options (tolerance > 0, iterations >= 1)");
   }
-  const double ls = F.stable_eigenvalue(), lu = F.unstable_eigenvalue(), trim = F.trim_theta();
   BoundedSolution solution;
   solution.method = "collocation";
-  solution.trim_theta = trim;
+  solution.trim_theta = F.trim_theta();
   // The grid exactly as invert_picard builds it, so the two coincide node for node.
   solution.grid = inversion_grid_for(F, o.step_s, o.truncation_tolerance);
-  const std::vector<double>& t = solution.grid.t;
-  const std::size_t n = t.size();
-  std::vector<bool> is_knot(n, false);
-  for (std::size_t i : solution.grid.knot_index) is_knot[i] = true;
-
-  // Unknowns (theta_0, theta'_0, theta_1, ...). Rows: the start condition, two Hermite-Simpson
-  // defects per interval, the end condition: a band with two sub- and two superdiagonals.
-  const auto m = static_cast<std::ptrdiff_t>(2 * n);
-  std::vector<double> theta(n, trim), omega(n, 0.0);
-  std::vector<Sample> right(n), left(n);
-  std::vector<double> rhs(static_cast<std::size_t>(m));
-  BandLU jacobian(m, 2, 2);
-  const Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
-
+  CollocationNewton newton(F, solution.grid);
   for (int iteration = 1;; ++iteration) {
-    jacobian.clear();
     try {
-      // F one-sided: +1 where a node starts an interval, -1 where a knot ends one.
-      for (std::size_t i = 0; i < n; ++i) {
-        right[i] = sample(F, theta[i], omega[i], t[i], +1);
-        left[i] = is_knot[i] ? sample(F, theta[i], omega[i], t[i], -1) : right[i];
-      }
-      // Start: no stable component, w_s = (lu theta~ - theta') / (lu - ls) = 0. rhs = -residual.
-      rhs[0] = -(lu * (theta[0] - trim) - omega[0]);
-      jacobian(0, 0) = lu;
-      jacobian(0, 1) = -1.0;
-      for (std::size_t k = 0; k + 1 < n; ++k) {
-        const double h = t[k + 1] - t[k];
-        const Sample& A = right[k];
-        const Sample& B = left[k + 1];
-        // Midpoint state of the cubic Hermite interpolant, then its F (never at a knot).
-        const double theta_m =
-            0.5 * (theta[k] + theta[k + 1]) + h / 8.0 * (omega[k] - omega[k + 1]);
-        const double omega_m = 0.5 * (omega[k] + omega[k + 1]) + h / 8.0 * (A.F - B.F);
-        const Sample M = sample(F, theta_m, omega_m, t[k] + 0.5 * h, +1);
-        const auto r = static_cast<std::ptrdiff_t>(2 * k + 1);
-        rhs[static_cast<std::size_t>(r)] =
-            -(theta[k + 1] - theta[k] - h / 6.0 * (omega[k] + 4.0 * omega_m + omega[k + 1]));
-        rhs[static_cast<std::size_t>(r + 1)] =
-            -(omega[k + 1] - omega[k] - h / 6.0 * (A.F + 4.0 * M.F + B.F));
-        const Eigen::Matrix2d JA = field_jacobian(A), JB = field_jacobian(B),
-                              JM = field_jacobian(M);
-        const Eigen::Matrix2d dA = -I - h / 6.0 * (JA + 4.0 * JM * (0.5 * I + h / 8.0 * JA));
-        const Eigen::Matrix2d dB = I - h / 6.0 * (JB + 4.0 * JM * (0.5 * I - h / 8.0 * JB));
-        const auto c = static_cast<std::ptrdiff_t>(2 * k);
-        for (int i = 0; i < 2; ++i) {
-          for (int j = 0; j < 2; ++j) {
-            jacobian(r + i, c + j) = dA(i, j);
-            jacobian(r + i, c + 2 + j) = dB(i, j);
-          }
-        }
-      }
-      // End: no unstable component, w_u = (theta' - ls theta~) / (lu - ls) = 0.
-      rhs[static_cast<std::size_t>(m - 1)] = -(omega[n - 1] - ls * (theta[n - 1] - trim));
-      jacobian(m - 1, m - 2) = -ls;
-      jacobian(m - 1, m - 1) = 1.0;
+      newton.assemble();
     } catch (const Error& e) {
       throw InversionError(
           fmt::format("collocation inversion: F fails at Newton iterate {}; updates:{}; {}",
-                      iteration - 1, format_history(solution.history), e.what()));
+                      iteration - 1, format_update_history(solution.history), e.what()));
     }
-    if (!jacobian.factorize()) {
+    double update = 0.0;
+    if (!newton.take_step(update)) {
       throw InversionError(
           fmt::format("collocation inversion: singular Newton matrix at iteration {}; updates:{}",
-                      iteration, format_history(solution.history)));
-    }
-    jacobian.solve(rhs);  // rhs is now the Newton step
-    double update = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double d_theta = rhs[2 * i];
-      update = std::isfinite(d_theta) ? std::max(update, std::abs(d_theta)) : d_theta;
-      theta[i] += d_theta;
-      omega[i] += rhs[2 * i + 1];
+                      iteration, format_update_history(solution.history)));
     }
     solution.history.push_back({iteration, update, 0.0});
-    if (!std::isfinite(update)) {
-      throw InversionError(
-          fmt::format("collocation inversion: Newton step {} is not finite; updates:{}", iteration,
-                      format_history(solution.history)));
-    }
-    if (update < o.tolerance_rad) break;
-    // Inside its basin Newton's updates shrink (quadratically); a growing one means the iterate
-    // has left it, and what it might still converge to need not be the bounded solution near
-    // trim. (Also fires when the tolerance is below rounding, where the updates stagnate.)
-    if (iteration >= 2 && update > solution.history[solution.history.size() - 2].update_rad) {
-      throw InversionError(fmt::format(
-          "collocation inversion: Newton diverges at iteration {} (update {:.3g} rad grew; or the "
-          "tolerance {:.3g} is below rounding); updates:{}",
-          iteration, update, o.tolerance_rad, format_history(solution.history)));
-    }
-    if (iteration == o.max_iterations) {
-      throw InversionError(fmt::format(
-          "collocation inversion: Newton does not converge in {} iterations (update {:.3g} rad > "
-          "tolerance {:.3g}); updates:{}",
-          iteration, update, o.tolerance_rad, format_history(solution.history)));
-    }
+    if (newton_converged(solution.history, o)) break;
   }
 
-  solution.theta = std::move(theta);
-  solution.theta_dot = std::move(omega);
+  solution.theta = std::move(newton.theta());
+  solution.theta_dot = std::move(newton.omega());
   try {
     fill_second_derivatives(F, solution);
     solution.history.back().residual_41 = inversion_residual(F, solution);

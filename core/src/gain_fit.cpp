@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
-#include <Eigen/Dense>
+#include <Eigen/Cholesky>
 
 #include "ctol/care.hpp"
 #include "ctol/errors.hpp"

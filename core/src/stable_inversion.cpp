@@ -10,6 +10,7 @@
 #include "ctol/control_transform.hpp"
 #include "ctol/errors.hpp"
 #include "ctol/normal_form.hpp"
+#include "inversion_history.hpp"
 
 namespace ctol {
 
@@ -287,15 +288,11 @@ BoundedSolution invert_picard(const SaddleDynamics& d, const InversionOptions& o
     const bool growing = solution.history.size() >= 4 &&
                          update > solution.history[solution.history.size() - 4].update_rad;
     if (iteration == options.max_iterations || growing) {
-      std::string history;
-      for (const InversionIteration& h : solution.history) {
-        history += fmt::format(" {}:{:.3g}", h.iteration, h.update_rad);
-      }
       throw InversionError(fmt::format(
           "stable inversion: Picard iteration {} after {} iterations (update {:.3g} rad > "
           "tolerance {:.3g}); updates:{}",
           growing ? "diverges" : "does not converge", iteration, update, options.tolerance_rad,
-          history));
+          format_update_history(solution.history)));
     }
   }
   solution.theta = std::move(theta);

@@ -1,0 +1,23 @@
+// Private to the inversion methods (not installed): how their error messages show the history.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "ctol/stable_inversion.hpp"
+
+namespace ctol {
+
+// " 1:0.05 2:0.0012 ...": iteration and update of each step, so that an error says whether the
+// iteration stalled, diverged or was merely slow. " (none)" before the first step.
+inline std::string format_update_history(const std::vector<InversionIteration>& history) {
+  std::string text;
+  for (const InversionIteration& h : history) {
+    text += fmt::format(" {}:{:.3g}", h.iteration, h.update_rad);
+  }
+  return text.empty() ? std::string(" (none)") : text;
+}
+
+}  // namespace ctol
