@@ -3,6 +3,7 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "ctol/errors.hpp"
 #include "ctol/normal_form.hpp"

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "ctol/aircraft.hpp"
 #include "ctol/errors.hpp"

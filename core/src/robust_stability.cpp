@@ -241,7 +241,8 @@ nlohmann::json optional_json(const std::optional<double>& v) {
 
 // ---- Lyapunov equation ------------------------------------------------------------------------
 
-LyapunovSolution solve_lyapunov(const MatrixXd& A, const MatrixXd& C) {
+LyapunovSolution solve_lyapunov(const Eigen::Ref<const MatrixXd>& A,
+                                const Eigen::Ref<const MatrixXd>& C) {
   const Index n = A.rows();
   if (n == 0 || A.cols() != n || C.rows() != n || C.cols() != n) {
     throw InputError(fmt::format("Lyapunov: A is {}x{} and C is {}x{}; need equal square sizes",

@@ -70,7 +70,8 @@ struct LyapunovSolution {
   Eigen::MatrixXd X;
   double relative_residual = 0.0;
 };
-LyapunovSolution solve_lyapunov(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C);
+LyapunovSolution solve_lyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                const Eigen::Ref<const Eigen::MatrixXd>& C);
 
 // The constants of the quadratic Lyapunov function V = z' P z that the result uses.
 struct LyapunovBounds {
