@@ -86,8 +86,19 @@ bench: build
 	else echo "bench: nothing yet"; fi
 
 format:
-	clang-format -i core/include/ctol/*.hpp core/src/*.cpp experiments/*.cpp experiments/*.hpp \
+	clang-format -i core/include/ctol/*.hpp core/src/*.cpp $(wildcard core/src/*.hpp core/mpi/*.cpp) experiments/*.cpp experiments/*.hpp \
 	  tests/*.cpp $(wildcard bench/*.cpp)
 
 clean:
 	rm -rf $(BUILD) $(SANITIZE)
+
+# ---- studies at scale (README: Studies at scale): sweeps on every core, in shards, over MPI ----
+.PHONY: envelope robustness
+
+envelope: build
+	$(BUILD)/envelope
+	$(GNUPLOT) paper_figures/envelope.gp
+
+robustness: build
+	$(BUILD)/robustness
+	$(GNUPLOT) paper_figures/robustness.gp

@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   cmake g++ make pkg-config
   libeigen3-dev libsundials-dev libfmt-dev catch2 libbenchmark-dev
-  nlohmann-json3-dev libcli11-dev gnuplot-nox
+  nlohmann-json3-dev libcli11-dev gnuplot-nox libopenmpi-dev openmpi-bin
 )
 
 missing=()

@@ -1,0 +1,210 @@
+// Studies at scale: a sweep runs many independent cases on every core, restartably, in shards
+// across machines, and always gives the same rows, because each row is a pure function of the
+// study's settings and the case index (never of the thread, the shard or the order of work).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "ctol/controller.hpp"
+#include "ctol/plant.hpp"
+#include "ctol/simulation.hpp"
+
+namespace ctol {
+
+// ---- one closed-loop case and its class --------------------------------------------------------
+
+// What became of a run. A method breaking down is a result of a study, not an error.
+enum class RunClass {
+  ok,
+  diverged,              // pitch or error past the run's limits, or the integrator gave up
+  inversion_failed,      // the stable inversion behind the feedforward found no bounded solution
+  transform_infeasible,  // the control transform (13)-(14) had no physical solution mid-run
+  actuator_limits_exceeded,  // limited actuators: the commanded controls went beyond a limit
+};
+const char* to_string(RunClass run_class);
+RunClass run_class_from_string(std::string_view name);  // InputError naming the known ones
+std::vector<RunClass> all_run_classes();
+// integrator -> diverged (CVODE gives up when the state runs away), the others by name.
+RunClass run_class_of(SimulationFailure failure);
+
+struct SweepCase {
+  std::shared_ptr<const Plant> plant;
+  // Builds (or hands out a shared) controller; an InversionError it throws is the case's result
+  // (inversion_failed). Controllers are used read-only, so one may serve many threads.
+  std::function<std::shared_ptr<const Controller>()> controller;
+  State initial_state;
+  SimulationOptions options;        // stop_at_failure is forced on: a failure is a result
+  double fallback_pitch_rad = 0.0;  // summarize(): pitch deviation without a theta*
+};
+
+struct CaseOutcome {
+  RunClass run_class = RunClass::ok;
+  std::string message;                // why it failed; empty when ok
+  std::optional<RunSummary> summary;  // absent when no controller could be built
+};
+
+// Runs one case and classifies it: a failure of the simulation by its kind, an InversionError
+// of the controller's design as inversion_failed, a limited plant whose controller asked for
+// more than its limits (ActuatorReport::feasible false) as actuator_limits_exceeded. Other
+// errors (bad input, a bug) propagate.
+CaseOutcome run_case(const SweepCase& sweep_case);
+
+// {"class", "message", "max_total_error_m", "rms_total_error_m", "failed_at_s", "simulated_s",
+// "feasible"}; unknown numbers are null (read back as NaN by number_at).
+nlohmann::json to_json(const CaseOutcome& outcome);
+// A number of a row: null (JSON's NaN) and a missing key give NaN.
+double number_at(const nlohmann::json& row, const char* key);
+
+// ---- deterministic randomness
+// --------------------------------------------------------------------
+
+// SplitMix64 (Steele, Lea, Flood 2014) seeded by (seed, case index) only, so a case draws the
+// same numbers whichever thread, rank or shard runs it. Normals by Box-Muller from its own
+// uniforms: no std:: distribution, whose algorithm differs between standard libraries.
+class CaseRandom {
+ public:
+  CaseRandom(std::uint64_t seed, std::uint64_t case_index);
+  std::uint64_t next();
+  double uniform();  // in (0, 1), 53 random bits
+  double normal();   // N(0, 1)
+
+ private:
+  std::uint64_t state_;
+  double spare_ = 0.0;
+  bool has_spare_ = false;
+};
+
+// ---- the sweep engine
+// -----------------------------------------------------------------------------
+
+// Cases with index = index (mod count) of a sweep split in `count` pieces.
+struct Shard {
+  std::size_t index = 0;
+  std::size_t count = 1;
+  bool contains(std::size_t case_index) const { return case_index % count == index; }
+};
+// "I/N" with 0 <= I < N; anything else is InputError with one line saying what is wrong.
+Shard parse_shard(std::string_view text);
+std::string to_string(const Shard& shard);
+
+// A study: a fixed list of cases, the row of each (a JSON object with "index"), and the files a
+// set of rows makes. Everything is computed from the rows alone, so a merge of shards writes
+// the same bytes as one run.
+class SweepStudy {
+ public:
+  virtual ~SweepStudy() = default;
+  virtual std::string name() const = 0;         // "envelope", "robustness"
+  virtual nlohmann::json settings() const = 0;  // all the rows depend on
+  virtual std::size_t case_count() const = 0;
+  // The row of one case; called from several threads at once, so it shares only const data.
+  virtual nlohmann::json run_case(std::size_t index) const = 0;
+  virtual std::string table_file() const = 0;  // e.g. "cells.csv"
+  // From rows sorted by index (all cases, or one shard's): the CSV and the summary.
+  virtual std::string table(const std::vector<nlohmann::json>& rows) const = 0;
+  virtual nlohmann::json summary(const std::vector<nlohmann::json>& rows) const = 0;
+};
+
+// 16 hex digits: FNV-1a 64 of the study's name and settings (compact JSON, sorted keys).
+std::string fingerprint(const SweepStudy& study);
+
+struct SweepOptions {
+  unsigned threads = 0;  // 0: std::thread::hardware_concurrency()
+  Shard shard;
+  // Restart file: rows are appended (one line each, written at once) as they finish; a rerun
+  // with the same settings and shard skips them. Empty: none.
+  std::filesystem::path partial_file;
+  bool progress = true;  // a progress line on stderr (rate, ETA), only when it is a terminal
+};
+
+struct SweepRows {
+  std::vector<nlohmann::json> rows;  // the shard's rows, sorted by index
+  std::size_t resumed = 0;           // read from the partial file
+  std::size_t computed = 0;          // run now
+  unsigned workers = 0;              // threads (or threads x ranks) that ran them
+  double wall_s = 0.0;
+  double cpu_s = 0.0;  // of this process, all threads
+};
+
+// Runs the shard's cases on `threads` workers (std::thread, each taking the next case from an
+// atomic counter), storing every row by case index. The first error of a worker stops the
+// others and is rethrown; the rows done so far stay in the partial file.
+SweepRows run_sweep(const SweepStudy& study, const SweepOptions& options = {});
+
+// Writes the results of `rows` (sorted by index) to `folder`: rows.jsonl (one row per line),
+// the study's table, and metrics.json ({"sweep": study, fingerprint, cases, rows, shard when
+// count > 1; "settings"; "summary"}), each to a temporary and renamed.
+void write_sweep_results(const SweepStudy& study, const Shard& shard,
+                         const std::vector<nlohmann::json>& rows,
+                         const std::filesystem::path& folder);
+
+// Builds a study from what metrics.json records of it (name, settings).
+using StudyFactory = std::function<std::unique_ptr<SweepStudy>(const std::string& name,
+                                                               const nlohmann::json& settings)>;
+
+// Combines shard folders written by write_sweep_results into `out`, byte for byte what one
+// unsharded run writes. Throws InputError (one line) when the folders are of different
+// studies or settings, a shard is missing or twice, or a row is missing.
+void merge_sweep_folders(const std::vector<std::filesystem::path>& shards,
+                         const std::filesystem::path& out, const StudyFactory& make_study);
+
+// ---- the parts an engine on another transport (MPI) shares -------------------------------------
+
+// The restart file: first line {"ctol_sweep": 1, "study", "fingerprint", "shard", "cases"},
+// then one row per line. Opening it reads the complete rows and drops a line cut short by a
+// kill; a first line of other settings is refused with one line (InputError).
+class PartialFile {
+ public:
+  PartialFile(const std::filesystem::path& path, const SweepStudy& study, const Shard& shard);
+  ~PartialFile();
+  PartialFile(const PartialFile&) = delete;
+  PartialFile& operator=(const PartialFile&) = delete;
+  // Lines of the rows already done (each a JSON object with "index", no newline).
+  const std::vector<std::string>& done() const { return done_; }
+  // Appends one row line with a single write(2): not thread-safe, callers serialise.
+  void append(const std::string& row_line);
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  std::vector<std::string> done_;
+  int fd_ = -1;
+};
+
+// The index of a row line (InputError when it has none).
+std::size_t row_index(const std::string& row_line);
+// Parses row lines, checks each index is a case of the shard and appears once, sorts by index.
+std::vector<nlohmann::json> rows_from_lines(const std::vector<std::string>& lines,
+                                            const SweepStudy& study, const Shard& shard);
+// The cases of the shard that are not among `done` lines, in increasing order.
+std::vector<std::size_t> pending_cases(const SweepStudy& study, const Shard& shard,
+                                       const std::vector<std::string>& done);
+
+// "label: 120/576 cases, 3.1 cases/s, ETA 2m27s" rewritten in place on stderr, at most twice a
+// second, when stderr is a terminal; nothing otherwise.
+class ProgressLine {
+ public:
+  ProgressLine(std::string label, std::size_t total, bool enabled);
+  void update(std::size_t done);  // cases done in this run
+  void finish();
+
+ private:
+  std::string label_;
+  std::size_t total_;
+  bool enabled_;
+  double start_s_, last_s_ = -1.0;
+};
+
+double wall_seconds();
+double process_cpu_seconds();
+
+}  // namespace ctol

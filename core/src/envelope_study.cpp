@@ -1,0 +1,384 @@
+#include "ctol/envelope_study.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "ctol/collocation_inversion.hpp"
+#include "ctol/errors.hpp"
+#include "ctol/methods.hpp"
+#include "ctol/stable_inversion.hpp"
+#include "study_common.hpp"
+
+namespace ctol {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+void check(const EnvelopeSettings& s) {
+  if (s.heights < 1 || s.durations < 1) throw InputError("envelope: the grid needs 1 x 1 cells");
+  if (!(s.height_min_m > 0.0) || !(s.height_max_m >= s.height_min_m) ||
+      !std::isfinite(s.height_max_m)) {
+    throw InputError(
+        fmt::format("envelope: heights need 0 < {} <= {} m", s.height_min_m, s.height_max_m));
+  }
+  if (!(s.duration_min_s > 0.0) || !(s.duration_max_s >= s.duration_min_s) ||
+      !std::isfinite(s.duration_max_s)) {
+    throw InputError(
+        fmt::format("envelope: durations need 0 < {} <= {} s", s.duration_min_s, s.duration_max_s));
+  }
+  if (!(s.speed_mps > 0.0) || !(s.tail_s >= 0.0)) {
+    throw InputError("envelope: the speed must be positive and the tail not negative");
+  }
+  validate(s.limits);
+}
+
+double log_spaced(double low, double high, std::size_t i, std::size_t n) {
+  if (n == 1 || i == 0) return low;
+  if (i + 1 == n) return high;
+  const double f = static_cast<double>(i) / static_cast<double>(n - 1);
+  return std::exp(std::log(low) + f * (std::log(high) - std::log(low)));
+}
+
+// update_k / update_(k-1) for k >= 2: the largest and the last (NaN with fewer than two).
+std::pair<double, double> contraction(const std::vector<double>& updates) {
+  double largest = kNaN, last = kNaN;
+  for (std::size_t k = 1; k < updates.size(); ++k) {
+    last = updates[k] / updates[k - 1];
+    largest = std::isnan(largest) ? last : std::max(largest, last);
+  }
+  return {largest, last};
+}
+
+// Why Picard stopped, from its message: out of iterations while still contracting or not,
+// updates growing, or an iterate where the transform (13)-(14) has no solution (F undefined).
+const char* picard_failure(const std::string& message) {
+  if (message.empty()) return "none";
+  if (message.find("does not converge") != std::string::npos) return "max_iterations";
+  if (message.find("diverges") != std::string::npos) return "growing";
+  if (message.find("internal dynamics at") != std::string::npos) return "transform";
+  if (message.find("not finite") != std::string::npos) return "not_finite";
+  return "other";
+}
+
+json inversion_entry(const char* run_class, const std::vector<double>& updates,
+                     const std::string& message) {
+  const auto [largest, last] = contraction(updates);
+  return {{"class", run_class},
+          {"failure", picard_failure(message)},
+          {"iterations", updates.empty() ? json(nullptr) : json(updates.size())},
+          {"final_update_rad", number_or_null(updates.empty() ? kNaN : updates.back())},
+          {"contraction_max", number_or_null(largest)},
+          {"contraction_last", number_or_null(last)},
+          {"message", message}};
+}
+
+std::vector<double> updates_of(const BoundedSolution& solution) {
+  std::vector<double> updates;
+  for (const InversionIteration& h : solution.history) updates.push_back(h.update_rad);
+  return updates;
+}
+
+// The boundary along one axis: cells sorted by the coordinate that grows harder (height up,
+// duration down); the last coordinate before the first cell that is not ok, or null.
+json boundary(std::vector<std::pair<double, bool>> cells, bool harder_when_larger) {
+  std::sort(cells.begin(), cells.end(), [&](const auto& a, const auto& b) {
+    return harder_when_larger ? a.first < b.first : a.first > b.first;
+  });
+  json edge = nullptr;
+  for (const auto& [coordinate, ok] : cells) {
+    if (!ok) break;
+    edge = coordinate;
+  }
+  return edge;
+}
+
+}  // namespace
+
+EnvelopeSettings envelope_smoke_settings() {
+  EnvelopeSettings s;
+  s.heights = s.durations = 2;
+  s.height_min_m = 50.0;
+  s.height_max_m = 100.0;
+  s.duration_min_s = 20.0;
+  s.duration_max_s = 30.0;
+  s.tail_s = 5.0;
+  return s;
+}
+
+std::pair<std::size_t, std::size_t> parse_grid(std::string_view text) {
+  const auto x = text.find('x');
+  std::size_t h = 0, t = 0;
+  const auto read = [](std::string_view part, std::size_t& value) {
+    const auto [ptr, error] = std::from_chars(part.data(), part.data() + part.size(), value);
+    return error == std::errc() && ptr == part.data() + part.size() && !part.empty();
+  };
+  if (x == std::string_view::npos || !read(text.substr(0, x), h) || !read(text.substr(x + 1), t) ||
+      h < 1 || t < 1) {
+    throw InputError(fmt::format(
+        "--grid '{}': expected HxT with integers >= 1 (heights x durations, e.g. 24x24)", text));
+  }
+  return {h, t};
+}
+
+double envelope_height_m(const EnvelopeSettings& s, std::size_t i) {
+  return log_spaced(s.height_min_m, s.height_max_m, i, s.heights);
+}
+
+double envelope_duration_s(const EnvelopeSettings& s, std::size_t j) {
+  return log_spaced(s.duration_min_s, s.duration_max_s, j, s.durations);
+}
+
+json to_json(const EnvelopeSettings& s) {
+  return {{"grid", {{"heights", s.heights}, {"durations", s.durations}}},
+          {"spacing", "log"},
+          {"height_m", {s.height_min_m, s.height_max_m}},
+          {"duration_s", {s.duration_min_s, s.duration_max_s}},
+          {"speed_mps", s.speed_mps},
+          {"tail_s", s.tail_s},
+          {"aircraft", to_json(s.aircraft)},
+          {"actuator_limits", study::limits_to_json(s.limits)},
+          {"row_format", 1}};
+}
+
+EnvelopeSettings envelope_settings_from_json(const json& j) {
+  try {
+    EnvelopeSettings s;
+    s.heights = j.at("grid").at("heights").get<std::size_t>();
+    s.durations = j.at("grid").at("durations").get<std::size_t>();
+    s.height_min_m = j.at("height_m").at(0).get<double>();
+    s.height_max_m = j.at("height_m").at(1).get<double>();
+    s.duration_min_s = j.at("duration_s").at(0).get<double>();
+    s.duration_max_s = j.at("duration_s").at(1).get<double>();
+    s.speed_mps = j.at("speed_mps").get<double>();
+    s.tail_s = j.at("tail_s").get<double>();
+    s.aircraft = aircraft_from_json(j.at("aircraft"), "envelope settings: aircraft");
+    s.limits = study::limits_from_json(j.at("actuator_limits"));
+    if (j.at("row_format").get<int>() != 1) throw InputError("envelope: unknown row format");
+    check(s);
+    return s;
+  } catch (const json::exception& e) {
+    throw InputError(fmt::format("envelope settings: {}", e.what()));
+  }
+}
+
+std::vector<double> updates_from_message(std::string_view message) {
+  std::vector<double> updates;
+  const auto start = message.find("updates:");
+  if (start == std::string_view::npos) return updates;
+  std::string_view rest = message.substr(start + 8);
+  while (true) {
+    while (!rest.empty() && rest.front() == ' ') rest.remove_prefix(1);
+    const auto colon = rest.find(':');
+    if (colon == std::string_view::npos || colon == 0) break;
+    int k = 0;
+    if (std::from_chars(rest.data(), rest.data() + colon, k).ptr != rest.data() + colon) break;
+    rest.remove_prefix(colon + 1);
+    double value = 0.0;
+    const auto [ptr, error] = std::from_chars(rest.data(), rest.data() + rest.size(), value);
+    if (error != std::errc() || k != static_cast<int>(updates.size()) + 1) break;
+    updates.push_back(value);
+    rest.remove_prefix(static_cast<std::size_t>(ptr - rest.data()));
+  }
+  return updates;
+}
+
+const std::vector<std::string>& envelope_runs() {
+  static const std::vector<std::string> runs = {"feedback_only_ideal", "feedback_only_limited",
+                                                "feedforward_feedback_ideal",
+                                                "feedforward_feedback_limited"};
+  return runs;
+}
+
+EnvelopeStudy::EnvelopeStudy(EnvelopeSettings settings) : settings_(std::move(settings)) {
+  check(settings_);
+  design_ = scale(settings_.aircraft);
+  ideal_ = std::make_shared<const Plant>(settings_.aircraft,
+                                         Actuators{ActuatorMode::ideal, settings_.limits, false});
+  limited_ = std::make_shared<const Plant>(
+      settings_.aircraft, Actuators{ActuatorMode::limited, settings_.limits, false});
+  trim_ = trim_level_flight(ideal_->model(), settings_.speed_mps);
+}
+
+json EnvelopeStudy::settings() const {
+  return to_json(settings_);
+}
+
+std::size_t EnvelopeStudy::case_count() const {
+  return settings_.heights * settings_.durations;
+}
+
+json EnvelopeStudy::run_case(std::size_t index) const {
+  if (index >= case_count()) throw InputError(fmt::format("envelope: no case {}", index));
+  const double height = envelope_height_m(settings_, index % settings_.heights);
+  const double duration = envelope_duration_s(settings_, index / settings_.heights);
+  const double v = settings_.speed_mps;
+  const auto command = std::make_shared<const NoeManeuver>(NoeParameters{
+      .speed_mps = v, .height_m = height, .duration_s = duration, .speed_before_mps = v});
+  json row = {{"index", index}, {"height_m", height}, {"duration_s", duration}};
+
+  // One inversion per cell; the residual of (41) is a diagnostic the envelope does not need.
+  InversionOptions inversion;
+  inversion.compute_residual = false;
+  std::shared_ptr<const BoundedPitchReference> feedforward;
+  std::string picard_error;
+  try {
+    feedforward = feedforward_reference(design_, command, v, inversion);
+    row["picard"] = inversion_entry("ok", updates_of(feedforward->solution()), "");
+  } catch (const InversionError& e) {
+    picard_error = e.what();
+    row["picard"] =
+        inversion_entry("inversion_failed", updates_from_message(picard_error), picard_error);
+  }
+  if (feedforward) {
+    row["collocation"] = {{"class", "not_run"}, {"iterations", nullptr}, {"message", ""}};
+  } else {
+    try {
+      const BoundedSolution s = invert_collocation(InternalDynamics(design_, command, v));
+      row["collocation"] = {{"class", "ok"}, {"iterations", s.history.size()}, {"message", ""}};
+    } catch (const InversionError& e) {
+      const std::vector<double> updates = updates_from_message(e.what());
+      row["collocation"] = {{"class", "inversion_failed"},
+                            {"iterations", updates.empty() ? json(nullptr) : json(updates.size())},
+                            {"message", e.what()}};
+    }
+  }
+
+  SimulationOptions options;
+  options.duration_s = duration + settings_.tail_s;
+  const auto feedback_only = [&]() -> std::shared_ptr<const Controller> {
+    MethodSettings method;
+    method.airspeed_mps = v;
+    return make_controller(Method::feedback_only, design_, command, method);
+  };
+  const auto with_feedforward = [&]() -> std::shared_ptr<const Controller> {
+    if (!feedforward) throw InversionError(picard_error);
+    return make_feedforward_controller(design_, command, feedforward);
+  };
+  const std::vector<std::pair<std::shared_ptr<const Plant>, bool>> plan = {
+      {ideal_, false}, {limited_, false}, {ideal_, true}, {limited_, true}};
+  for (std::size_t r = 0; r < plan.size(); ++r) {
+    const SweepCase c{
+        plan[r].first,
+        plan[r].second ? std::function(with_feedforward) : std::function(feedback_only),
+        trim_.state, options, trim_.theta};
+    row["runs"][envelope_runs()[r]] = to_json(ctol::run_case(c));
+  }
+  return row;
+}
+
+std::string EnvelopeStudy::table(const std::vector<json>& rows) const {
+  std::vector<std::string> header = {"index",
+                                     "height_m",
+                                     "duration_s",
+                                     "picard_class",
+                                     "picard_failure",
+                                     "picard_iterations",
+                                     "picard_final_update_rad",
+                                     "picard_contraction_max",
+                                     "picard_contraction_last",
+                                     "collocation_class",
+                                     "collocation_iterations"};
+  for (const std::string& run : envelope_runs()) study::add_run_columns(header, run);
+  std::string text = study::csv_line(header);
+  for (const json& row : rows) {
+    const json& p = row.at("picard");
+    const json& c = row.at("collocation");
+    std::vector<std::string> fields = {std::to_string(row.at("index").get<std::size_t>()),
+                                       study::csv_number(row.at("height_m").get<double>()),
+                                       study::csv_number(row.at("duration_s").get<double>()),
+                                       p.at("class").get<std::string>(),
+                                       p.at("failure").get<std::string>(),
+                                       study::csv_number(number_at(p, "iterations")),
+                                       study::csv_number(number_at(p, "final_update_rad")),
+                                       study::csv_number(number_at(p, "contraction_max")),
+                                       study::csv_number(number_at(p, "contraction_last")),
+                                       c.at("class").get<std::string>(),
+                                       study::csv_number(number_at(c, "iterations"))};
+    for (const std::string& run : envelope_runs()) {
+      study::add_run_fields(fields, row.at("runs").at(run));
+    }
+    text += study::csv_line(fields);
+  }
+  return text;
+}
+
+json EnvelopeStudy::summary(const std::vector<json>& rows) const {
+  // Per run (and for the inversions): which cells are ok, by duration and by height.
+  std::vector<std::string> columns = envelope_runs();
+  columns.push_back("picard");
+  columns.push_back("inversion");  // Picard, or collocation where Picard failed
+  std::map<std::string, std::map<double, std::vector<std::pair<double, bool>>>> by_duration,
+      by_height;
+  std::map<std::string, std::vector<std::string>> classes;
+  std::map<std::string, std::pair<double, double>> error_range;
+  json inversions = {{"picard_converged", 0},
+                     {"picard_failed", 0},
+                     {"collocation_converged_where_picard_failed", 0},
+                     {"collocation_failed_where_picard_failed", 0}};
+  for (const json& row : rows) {
+    const double h = row.at("height_m").get<double>(), t = row.at("duration_s").get<double>();
+    const bool picard = row.at("picard").at("class") == "ok";
+    const bool collocation = row.at("collocation").at("class") == "ok";
+    inversions[picard ? "picard_converged" : "picard_failed"] =
+        inversions[picard ? "picard_converged" : "picard_failed"].get<int>() + 1;
+    if (!picard) {
+      const std::string why = "picard_failed_" + row.at("picard").at("failure").get<std::string>();
+      inversions[why] = inversions.value(why, 0) + 1;
+      const char* key = collocation ? "collocation_converged_where_picard_failed"
+                                    : "collocation_failed_where_picard_failed";
+      inversions[key] = inversions[key].get<int>() + 1;
+    }
+    for (const std::string& column : columns) {
+      bool ok = false;
+      if (column == "picard") {
+        ok = picard;
+      } else if (column == "inversion") {
+        ok = picard || collocation;
+      } else {
+        const json& run = row.at("runs").at(column);
+        const std::string run_class = run.at("class").get<std::string>();
+        classes[column].push_back(run_class);
+        ok = run_class == "ok";
+        if (ok) {
+          const double e = number_at(run, "max_total_error_m");
+          auto [it, fresh] = error_range.try_emplace(column, e, e);
+          if (!fresh) it->second = {std::min(it->second.first, e), std::max(it->second.second, e)};
+        }
+      }
+      by_duration[column][t].emplace_back(h, ok);
+      by_height[column][h].emplace_back(t, ok);
+    }
+  }
+  json document = {{"cells", rows.size()}, {"inversions", inversions}};
+  for (const std::string& run : envelope_runs()) {
+    document["classes"][run] = study::class_counts(classes[run]);
+    const auto it = error_range.find(run);
+    document["ok_max_total_error_m"][run] =
+        it == error_range.end() ? json(nullptr)
+                                : json({{"min", it->second.first}, {"max", it->second.second}});
+  }
+  json per_duration = json::array(), per_height = json::array();
+  for (const auto& [t, cells] : by_duration[columns.front()]) {
+    json entry = {{"duration_s", t}};
+    for (const std::string& c : columns) entry[c] = boundary(by_duration[c][t], true);
+    per_duration.push_back(entry);
+  }
+  for (const auto& [h, cells] : by_height[columns.front()]) {
+    json entry = {{"height_m", h}};
+    for (const std::string& c : columns) entry[c] = boundary(by_height[c][h], false);
+    per_height.push_back(entry);
+  }
+  document["largest_ok_height_m_per_duration"] = per_duration;
+  document["shortest_ok_duration_s_per_height"] = per_height;
+  return document;
+}
+
+}  // namespace ctol

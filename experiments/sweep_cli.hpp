@@ -1,0 +1,155 @@
+// The command line every sweep program shares (--threads, --shard, --mpi) and how it runs a
+// study: threads or MPI ranks, the restart file, the results, what it prints. No model code.
+// Header-only so that the build needs no new target; MPI parts only with CTOL_HAVE_MPI.
+#pragma once
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include "ctol/errors.hpp"
+#include "ctol/sweep.hpp"
+#ifdef CTOL_HAVE_MPI
+#include "ctol/sweep_mpi.hpp"
+#endif
+
+namespace ctol::experiments {
+
+struct SweepCommandLine {
+  unsigned threads = 0;  // 0: every core (one per rank with --mpi)
+  std::string shard_text = "0/1";
+  bool mpi = false;
+  Shard shard;  // parsed from shard_text
+};
+
+inline void add_sweep_options(CLI::App& app, SweepCommandLine& sweep) {
+  app.add_option("--threads", sweep.threads,
+                 "worker threads (default: every core; with --mpi: 1 per rank)");
+  app.add_option("--shard", sweep.shard_text,
+                 "run only the cases with index = I (mod N), e.g. 0/4; merge the shards with "
+                 "build/merge")
+      ->capture_default_str();
+  app.add_flag("--mpi", sweep.mpi,
+               "spread the cases over MPI ranks (mpirun -np N ...); rank 0 writes the results");
+}
+
+// "--shard V" becomes "--shard=V", so that a value such as -1/2 reaches the shard check instead
+// of being read as an option.
+inline std::vector<std::string> joined_arguments(int argc, char** argv) {
+  std::vector<std::string> args;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--shard" && i + 1 < argc) {
+      args.push_back(a + "=" + argv[++i]);
+    } else {
+      args.push_back(a);
+    }
+  }
+  return args;
+}
+
+// The rank an MPI launcher gave this process (0 when none): before MPI_Init, only rank 0
+// reports a bad command line, which every rank sees alike.
+inline int launcher_rank() {
+  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"}) {
+    if (const char* value = std::getenv(name)) return std::atoi(value);
+  }
+  return 0;
+}
+
+// Parses the command line. nullopt: go on and run. Otherwise the exit code: 0 after --help, 2
+// after a bad command line (unknown option, bad value, a bad --shard or --threads), which is
+// reported as one line on stderr.
+inline std::optional<int> parse_sweep_command_line(int argc, char** argv, CLI::App& app,
+                                                   SweepCommandLine& sweep) {
+  std::vector<std::string> args = joined_arguments(argc, argv);
+  std::vector<char*> pointers;
+  for (std::string& a : args) pointers.push_back(a.data());
+  try {
+    app.parse(static_cast<int>(pointers.size()), pointers.data());
+    sweep.shard = parse_shard(sweep.shard_text);
+    if (app.count("--threads") > 0 && sweep.threads == 0) {
+      throw InputError("--threads must be at least 1");
+    }
+#ifndef CTOL_HAVE_MPI
+    if (sweep.mpi) {
+      throw InputError("--mpi: this build has no MPI (OpenMPI was not found at configure time)");
+    }
+#endif
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    if (launcher_rank() == 0) fmt::print(stderr, "{}: error: {}\n", app.get_name(), e.what());
+    return 2;
+  } catch (const InputError& e) {
+    if (launcher_rank() == 0) fmt::print(stderr, "{}: error: {}\n", app.get_name(), e.what());
+    return 2;
+  }
+  return std::nullopt;
+}
+
+// Runs `study` on threads (or MPI ranks), resuming from `out`/partial.jsonl, writes the results
+// to `out` and removes the partial file; `report` prints what the rows say (rank 0 only).
+// Errors: one line on stderr, exit code 1.
+inline int run_sweep_program(
+    int argc, char** argv, const std::string& name, const SweepCommandLine& sweep,
+    const std::filesystem::path& out,
+    const std::function<std::unique_ptr<SweepStudy>()>& make_study,
+    const std::function<void(const SweepStudy&, const SweepRows&)>& report) {
+  bool quiet = false;  // MPI ranks other than 0 leave the talking to rank 0
+  try {
+    SweepOptions options;
+    options.threads = sweep.threads;
+    options.shard = sweep.shard;
+    options.partial_file = out / "partial.jsonl";
+    SweepRows rows;
+#ifdef CTOL_HAVE_MPI
+    std::optional<MpiSession> session;
+    if (sweep.mpi) {
+      session.emplace(argc, argv);
+      quiet = session->rank() != 0;
+    }
+#else
+    (void)argc;
+    (void)argv;
+#endif
+    const std::unique_ptr<SweepStudy> study = make_study();
+#ifdef CTOL_HAVE_MPI
+    if (session) {
+      std::optional<SweepRows> gathered = run_sweep_mpi(*session, *study, options);
+      if (!gathered) return 0;
+      rows = std::move(*gathered);
+    } else {
+      rows = run_sweep(*study, options);
+    }
+#else
+    rows = run_sweep(*study, options);
+#endif
+    write_sweep_results(*study, sweep.shard, rows.rows, out);
+    std::filesystem::remove(options.partial_file);
+    fmt::print(
+        "{}: {} cases of shard {} ({} resumed from the partial file, {} run) on {} {}{}: "
+        "{:.1f} s wall, {:.1f} s CPU, {:.3g} cases/s\n",
+        name, rows.rows.size(), to_string(sweep.shard), rows.resumed, rows.computed, rows.workers,
+        rows.workers == 1 ? "thread" : "threads", sweep.mpi ? " over MPI ranks" : "", rows.wall_s,
+        rows.cpu_s, rows.wall_s > 0.0 ? static_cast<double>(rows.computed) / rows.wall_s : 0.0);
+    report(*study, rows);
+    fmt::print("  wrote {}\n", out.string());
+    return 0;
+  } catch (const std::exception& e) {
+    if (!quiet) fmt::print(stderr, "{}: error: {}\n", name, e.what());
+    return 1;
+  }
+}
+
+}  // namespace ctol::experiments
