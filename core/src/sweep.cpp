@@ -94,8 +94,8 @@ CaseOutcome run_case(const SweepCase& c) {
     const ActuatorReport& a = *outcome.summary->actuators;
     outcome.run_class = RunClass::actuator_limits_exceeded;
     outcome.message = fmt::format(
-        "commanded beyond the limits for {:.2f} s (thrust above max), {:.2f} s (thrust below "
-        "idle), {:.2f} s (elevator travel)",
+        "commanded beyond the limits for {:.3g} s (thrust above max), {:.3g} s (thrust below "
+        "idle), {:.3g} s (elevator travel)",
         a.seconds_thrust_above_max, a.seconds_thrust_below_min, a.seconds_elevator_beyond_max);
   }
   return outcome;
