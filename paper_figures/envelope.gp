@@ -31,9 +31,11 @@ panel(run, label) = sprintf("set title '%s'; plot %s, %s, %s, %s, %s, %s", label
 picard_failed(c) = sprintf("strcol('picard_class') eq 'inversion_failed' && strcol('collocation_class') eq '%s' ? column('duration_s') : NaN", c)
 markers = sprintf("f using (%s):(column('height_m')) with points pt 6 ps 0.9 lw 1.5 lc rgb '#000000' title 'Picard failed, collocation converged', \
   f using (%s):(column('height_m')) with points pt 2 ps 0.7 lc rgb '#d62728' title 'both failed'", picard_failed('ok'), picard_failed('inversion_failed'))
-picard_any = "strcol('picard_class') eq 'inversion_failed' ? column('duration_s') : NaN"
-no_history = sprintf("f using %s with boxxyerror fs solid 1.0 noborder lc rgb '#bdbdbd' title 'Picard failed (no update history)'", box(picard_any))
-inversion(value, label) = sprintf("set title '%s'; plot %s, f using %s:(%s) with boxxyerror fs solid 1.0 noborder lc palette notitle, %s", label, no_history, box("column('duration_s')"), value, markers)
+# Where Picard failed before any update was known (an iterate outside the transform's domain);
+# tested on the text, since a row whose plotted column is "nan" is skipped whatever the formula.
+no_history = sprintf("f using %s with boxxyerror fs solid 1.0 noborder lc rgb '#bdbdbd' title 'Picard failed (no update history)'", \
+  box("strcol('picard_class') eq 'inversion_failed' && strcol('picard_iterations') eq 'nan' ? column('duration_s') : NaN"))
+inversion(value, label) = sprintf("set title '%s'; plot f using %s:(%s) with boxxyerror fs solid 1.0 noborder lc palette notitle, %s, %s", label, box("column('duration_s')"), value, no_history, markers)
 
 set palette defined (0 '#440154', 1 '#3b528b', 2 '#21908d', 3 '#5dc963', 4 '#fde725')
 set logscale xy
