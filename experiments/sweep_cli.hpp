@@ -27,6 +27,7 @@ struct SweepCommandLine {
   unsigned threads = 0;  // 0: every core (one per rank with --mpi)
   std::string shard_text = "0/1";
   bool mpi = false;
+  bool pin = false;
   Shard shard;  // parsed from shard_text
 };
 
@@ -37,6 +38,7 @@ inline void add_sweep_options(CLI::App& app, SweepCommandLine& sweep) {
                  "run only the cases with index = I (mod N), e.g. 0/4; merge the shards with "
                  "build/merge")
       ->capture_default_str();
+  app.add_flag("--pin", sweep.pin, "bind worker thread i to CPU i (mpirun binds its ranks alike)");
   app.add_flag("--mpi", sweep.mpi,
                "spread the cases over MPI ranks (mpirun -np N ...); rank 0 writes the results");
 }
@@ -111,6 +113,7 @@ inline int run_sweep_program(
     SweepOptions options;
     options.threads = sweep.threads;
     options.shard = sweep.shard;
+    options.pin_threads = sweep.pin;
     options.partial_file = out / "partial.jsonl";
     SweepRows rows;
 #ifdef CTOL_HAVE_MPI

@@ -14,6 +14,8 @@
 #include <thread>
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -364,6 +366,32 @@ std::vector<std::size_t> pending_cases(const SweepStudy& study, const Shard& sha
 
 // ---- the threaded engine ------------------------------------------------------------------------
 
+namespace {
+
+// Binds the calling thread to the k-th CPU it may run on (mod their number), as mpirun binds its
+// ranks to cores. Returns the mask it had, to restore.
+cpu_set_t pin_to_cpu(unsigned k) {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  pthread_getaffinity_np(pthread_self(), sizeof(allowed), &allowed);
+  const int count = CPU_COUNT(&allowed);
+  if (count < 1) return allowed;
+  int seen = 0;
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+    if (!CPU_ISSET(cpu, &allowed) || seen++ != static_cast<int>(k % static_cast<unsigned>(count))) {
+      continue;
+    }
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    pthread_setaffinity_np(pthread_self(), sizeof(one), &one);
+    break;
+  }
+  return allowed;
+}
+
+}  // namespace
+
 SweepRows run_sweep(const SweepStudy& study, const SweepOptions& options) {
   const double wall0 = wall_seconds(), cpu0 = process_cpu_seconds();
   std::optional<PartialFile> partial;
@@ -408,10 +436,22 @@ SweepRows run_sweep(const SweepStudy& study, const SweepOptions& options) {
     }
   };
   if (result.workers == 1) {
-    work();  // on the calling thread: no thread when one is asked for
+    // On the calling thread: no thread when one is asked for.
+    if (options.pin_threads) {
+      const cpu_set_t before = pin_to_cpu(0);
+      work();
+      pthread_setaffinity_np(pthread_self(), sizeof(before), &before);
+    } else {
+      work();
+    }
   } else {
     std::vector<std::thread> workers;
-    for (unsigned i = 0; i < result.workers; ++i) workers.emplace_back(work);
+    for (unsigned i = 0; i < result.workers; ++i) {
+      workers.emplace_back([&, i] {
+        if (options.pin_threads) pin_to_cpu(i);
+        work();
+      });
+    }
     for (std::thread& w : workers) w.join();
   }
   progress.finish();

@@ -124,6 +124,9 @@ struct SweepOptions {
   // with the same settings and shard skips them. Empty: none.
   std::filesystem::path partial_file;
   bool progress = true;  // a progress line on stderr (rate, ETA), only when it is a terminal
+  // Bind worker i to the i-th CPU the process may use (as mpirun binds ranks to cores). On a
+  // machine shared with other jobs this can decide the share of the CPU a sweep gets.
+  bool pin_threads = false;
 };
 
 struct SweepRows {
