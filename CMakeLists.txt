@@ -174,3 +174,14 @@ if(CTOL_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench)
   add_test(NAME smoke.ctol_peer_values
            COMMAND ctol_peer_values ${PROJECT_BINARY_DIR}/smoke/ctol_peer_values)
 endif()
+
+# ---- sweeps across MPI ranks (issue 10): optional, the core never needs MPI -----------------
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  add_library(ctol_sweep_mpi STATIC ${CMAKE_CURRENT_SOURCE_DIR}/core/mpi/sweep_mpi.cpp)
+  target_link_libraries(ctol_sweep_mpi PUBLIC ctol::core MPI::MPI_CXX)
+  target_compile_definitions(ctol_sweep_mpi PUBLIC CTOL_HAVE_MPI)
+  target_link_libraries(envelope PRIVATE ctol_sweep_mpi)
+  target_link_libraries(robustness PRIVATE ctol_sweep_mpi)
+  target_compile_definitions(ctol_tests PRIVATE CTOL_HAVE_MPI CTOL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()

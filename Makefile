@@ -114,9 +114,20 @@ bench-peer: build
 	@uptime
 
 format:
-	clang-format -i core/include/ctol/*.hpp core/src/*.hpp core/src/*.cpp experiments/*.cpp \
-	  experiments/*.hpp tests/*.cpp $(wildcard tests/*.hpp) tests/consumer/*.cpp \
+	clang-format -i core/include/ctol/*.hpp core/src/*.hpp core/src/*.cpp core/mpi/*.cpp \
+	  experiments/*.cpp experiments/*.hpp tests/*.cpp $(wildcard tests/*.hpp) tests/consumer/*.cpp \
 	  $(wildcard bench/*.cpp bench/*.hpp bench/peer/*.cpp)
 
 clean:
 	rm -rf $(BUILD) $(SANITIZE)
+
+# ---- studies at scale (README: Studies at scale): sweeps on every core, in shards, over MPI ----
+.PHONY: envelope robustness
+
+envelope: build
+	$(BUILD)/envelope
+	$(GNUPLOT) paper_figures/envelope.gp
+
+robustness: build
+	$(BUILD)/robustness
+	$(GNUPLOT) paper_figures/robustness.gp

@@ -361,6 +361,10 @@ nlohmann::json number_or_null(double x) {
 
 // ---- ResultFolder ------------------------------------------------------------------------------
 
+void check_result_folder_target(const fs::path& requested) {
+  require_replaceable(resolve_target(requested));
+}
+
 ResultFolder::ResultFolder(const fs::path& requested, std::string_view program)
     : target_(resolve_target(requested)), program_(program) {
   const fs::path parent = target_.parent_path();

@@ -73,6 +73,10 @@ class ResultFolder {
   bool committed_ = false;
 };
 
+// Throws InputError, as the ResultFolder constructor would, when `requested` could not become a
+// result folder; for programs that must refuse a bad --out before long work they commit later.
+void check_result_folder_target(const std::filesystem::path& requested);
+
 // On SIGTERM, SIGINT and SIGHUP, remove the staging folders of the live ResultFolders (with
 // async-signal-safe calls only) and then die of the signal as before. Signals the caller
 // ignores stay ignored. Idempotent.
