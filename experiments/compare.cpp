@@ -343,14 +343,18 @@ std::string theorem_table(const json& theorem) {
   return out.str();
 }
 
+std::vector<Method> parse_methods(const std::string& methods) {
+  std::vector<Method> parsed;
+  std::stringstream list(methods);
+  for (std::string name; std::getline(list, name, ',');) parsed.push_back(method_from_string(name));
+  if (parsed.empty()) throw InputError("the list is empty");
+  return parsed;
+}
+
 Settings parse_settings(const std::string& methods, const std::vector<double>& lambdas,
                         bool smoke) {
   Settings settings;
-  std::stringstream list(methods);
-  for (std::string name; std::getline(list, name, ',');) {
-    settings.methods.push_back(method_from_string(name));
-  }
-  if (settings.methods.empty()) throw InputError("compare: --methods is empty");
+  settings.methods = parse_methods(methods);
   settings.lambdas = smoke ? std::vector<double>{1.0, 2.0} : lambdas;
   for (const double l : settings.lambdas) {
     if (!(l > 0.0) || !std::isfinite(l)) {
@@ -423,37 +427,63 @@ int main(int argc, char** argv) {
   experiments::add_common_options(app, options, "compare");
   std::string plant_file;
   app.add_option("--plant", plant_file,
-                 "aircraft file of the true plant (default: the design aircraft itself)");
+                 "aircraft file of the true plant (default: the design aircraft itself)")
+      ->check(CLI::ExistingFile);
   std::string methods =
       "naive_inversion,approximate_minimum_phase,feedback_only,feedforward_feedback";
-  app.add_option("--methods", methods, "comma-separated methods")->capture_default_str();
-  std::vector<double> lambdas = {0.5, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16};
-  app.add_option("--lambdas", lambdas, "error poles of the eps = 0 design, 1/s")
+  app.add_option("--methods", methods, "comma-separated methods")
+      ->check(CLI::Validator(
+          [](std::string& list) -> std::string {
+            try {
+              parse_methods(list);
+            } catch (const InputError& e) {
+              return e.what();
+            }
+            return {};
+          },
+          "METHOD[,METHOD...]"))
       ->capture_default_str();
-  ActuatorLimits limits = dc8_actuator_limits();
-  double elevator_max_deg = limits.elevator_max_rad * 180.0 / std::numbers::pi;
+  std::vector<double> lambdas = {0.5, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16};
+  app.add_option("--lambdas", lambdas, "error poles of the eps = 0 design, 1/s (e.g. 2,4,6)")
+      ->delimiter(',')
+      ->check(experiments::number_in(0.0, 1e3, true))
+      ->capture_default_str();
+  // The limits of the plant's aircraft file (the DC-8's when it has none); each option given
+  // overrides its one limit.
+  const ActuatorLimits dc8 = dc8_actuator_limits();
+  double thrust_to_weight_max = dc8.thrust_to_weight_max;
+  double thrust_to_weight_min = dc8.thrust_to_weight_min;
+  double elevator_max_deg = dc8.elevator_max_rad * 180.0 / std::numbers::pi;
   // Limits must be positive (the minimum thrust may be 0); 10 T/W and 90 deg bound any aircraft.
-  experiments::add_number_option(app, "--thrust-to-weight-max", limits.thrust_to_weight_max,
-                                 "thrust limit, T/W", 0.0, 10.0, true);
-  experiments::add_number_option(app, "--thrust-to-weight-min", limits.thrust_to_weight_min,
-                                 "idle thrust, T/W", 0.0, 10.0);
+  experiments::add_number_option(app, "--thrust-to-weight-max", thrust_to_weight_max,
+                                 "thrust limit, T/W (default: the plant file's)", 0.0, 10.0, true);
+  experiments::add_number_option(app, "--thrust-to-weight-min", thrust_to_weight_min,
+                                 "idle thrust, T/W (default: the plant file's)", 0.0, 10.0);
   experiments::add_number_option(app, "--elevator-max-deg", elevator_max_deg,
-                                 "elevator travel, deg", 0.0, 90.0, true);
+                                 "elevator travel, deg (default: the plant file's)", 0.0, 90.0,
+                                 true);
   return experiments::run_experiment(argc, argv, app, [&] {
     ResultFolder folder(options.out, "compare");  // before the work: a bad --out fails at once
     const Settings settings = parse_settings(methods, lambdas, options.smoke);
-    limits.elevator_max_rad = elevator_max_deg * std::numbers::pi / 180.0;
-    validate(limits);
     const AircraftData aircraft = experiments::load_aircraft(options);
     const AircraftData plant_aircraft =
         plant_file.empty() ? aircraft : read_aircraft_file(plant_file);
+    ActuatorLimits limits =
+        plant_aircraft.actuators ? actuator_limits(*plant_aircraft.actuators) : dc8;
+    if (app.count("--thrust-to-weight-max") > 0) limits.thrust_to_weight_max = thrust_to_weight_max;
+    if (app.count("--thrust-to-weight-min") > 0) limits.thrust_to_weight_min = thrust_to_weight_min;
+    if (app.count("--elevator-max-deg") > 0) {
+      limits.elevator_max_rad = elevator_max_deg * std::numbers::pi / 180.0;
+    }
+    validate(limits);
     const ScaledModel design = scale(aircraft);
     const Plants plants{Plant(plant_aircraft, {ActuatorMode::ideal, limits, false}),
                         Plant(plant_aircraft, {ActuatorMode::limited, limits, false})};
     json document;
-    document["actuators"] = {{"thrust_to_weight_max", limits.thrust_to_weight_max},
-                             {"thrust_to_weight_min", limits.thrust_to_weight_min},
-                             {"elevator_max_deg", elevator_max_deg}};
+    document["actuators"] = {
+        {"thrust_to_weight_max", limits.thrust_to_weight_max},
+        {"thrust_to_weight_min", limits.thrust_to_weight_min},
+        {"elevator_max_deg", limits.elevator_max_rad * 180.0 / std::numbers::pi}};
     document["design_model"] = to_json(design);
     document["plant_model"] = to_json(plants.ideal.model());
     std::vector<std::pair<std::string, CsvTable>> tables;

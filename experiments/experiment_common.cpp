@@ -12,31 +12,6 @@
 namespace ctol::experiments {
 namespace {
 
-// Bounds in the shortest form (%g): the user sees 1e-14, not 0.000000, and no 309-digit DBL_MAX.
-CLI::Validator number_in(double low, double high, bool low_excluded) {
-  const std::string range = low_excluded ? fmt::format("> {:g} and <= {:g}", low, high)
-                                         : fmt::format("from {:g} to {:g}", low, high);
-  return CLI::Validator(
-      [=](std::string& text) -> std::string {
-        errno = 0;
-        char* end = nullptr;
-        const double value = std::strtod(text.c_str(), &end);
-        if (text.empty() || end != text.c_str() + text.size() || std::isnan(value)) {
-          return fmt::format("'{}' is not a number", text);
-        }
-        if ((errno == ERANGE && std::abs(value) > 1.0) || !std::isfinite(value)) {  // overflow
-          return fmt::format("{} is out of range: must be {}", text, range);
-        }
-        const bool above_low = low_excluded ? value > low : value >= low;
-        if (!above_low || value > high) {
-          return fmt::format("{} is out of range: must be {}", text, range);
-        }
-        return {};
-      },
-      low_excluded ? fmt::format("NUMBER in ({:g}, {:g}]", low, high)
-                   : fmt::format("NUMBER in [{:g}, {:g}]", low, high));
-}
-
 // The residual of (41) is the finite-difference theta*'' minus F. Its own truncation error grows
 // as h^4 and is 2e-3 of max |theta*''| at the coarsest step (0.1 s), 7e-7 at the default 0.01 s;
 // a meaningless solution has a residual of the order of theta*'' itself or more. Its rounding
@@ -73,6 +48,31 @@ void add_common_options(CLI::App& app, CommonOptions& options, const std::string
 
 AircraftData load_aircraft(const CommonOptions& options) {
   return options.aircraft_file.empty() ? dc8_default() : read_aircraft_file(options.aircraft_file);
+}
+
+// Bounds in the shortest form (%g): the user sees 1e-14, not 0.000000, and no 309-digit DBL_MAX.
+CLI::Validator number_in(double low, double high, bool low_excluded) {
+  const std::string range = low_excluded ? fmt::format("> {:g} and <= {:g}", low, high)
+                                         : fmt::format("from {:g} to {:g}", low, high);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        errno = 0;
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size() || std::isnan(value)) {
+          return fmt::format("'{}' is not a number", text);
+        }
+        if ((errno == ERANGE && std::abs(value) > 1.0) || !std::isfinite(value)) {  // overflow
+          return fmt::format("{} is out of range: must be {}", text, range);
+        }
+        const bool above_low = low_excluded ? value > low : value >= low;
+        if (!above_low || value > high) {
+          return fmt::format("{} is out of range: must be {}", text, range);
+        }
+        return {};
+      },
+      low_excluded ? fmt::format("NUMBER in ({:g}, {:g}]", low, high)
+                   : fmt::format("NUMBER in [{:g}, {:g}]", low, high));
 }
 
 CLI::Option* add_number_option(CLI::App& app, const std::string& name, double& value,

@@ -35,6 +35,9 @@ void add_common_options(CLI::App& app, CommonOptions& options, const std::string
 
 AircraftData load_aircraft(const CommonOptions& options);
 
+// A number in [low, high] (or (low, high]), refused with the bounds in their shortest form.
+CLI::Validator number_in(double low, double high, bool low_excluded = false);
+
 // A number option whose value must lie in [low, high] (in (low, high] when `low_excluded`).
 // A bad value is reported with the real bounds ("--rtol: 0 is out of range: must be from
 // 1e-14 to 0.001") or as "not a number".

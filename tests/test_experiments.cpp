@@ -260,6 +260,12 @@ TEST_CASE("experiments: a bad command line is one line with the real bounds and 
       {"fig2", "--no-such-option", "--no-such-option"},
       {"fig2", "--gains optimal", "optimal"},
       {"model", "--aircraft ''", "--aircraft: must not be empty"},
+      {"compare", "--methods magic", "--methods: unknown method 'magic' (naive_inversion, "},
+      {"compare", "--methods ''", "--methods: the list is empty"},
+      {"compare", "--lambdas 2,-1", "--lambdas: -1 is out of range: must be > 0 and <= 1000"},
+      {"compare", "--thrust-to-weight-max 0", "must be > 0 and <= 10"},
+      {"compare", "--elevator-max-deg -3", "--elevator-max-deg: -3 is out of range"},
+      {"compare", "--plant /no/such/plant.json", "--plant: File does not exist"},
   };
   for (const Case& c : cases) {
     const Run r = run(scratch, c.program, c.arguments + " --out " + out.string());
@@ -318,6 +324,32 @@ TEST_CASE("experiments: bad aircraft files are refused with one line naming the 
   CHECK(r.exit_code == 1);
   CHECK(r.stderr_text.find("mass_lb") != std::string::npos);
   CHECK(snapshot(out).empty());
+}
+
+TEST_CASE("experiments: compare takes its limits from the plant file, options override them",
+          "[experiments]") {
+  const TemporaryFolder scratch;
+  const fs::path out = scratch / "out";
+  const fs::path plant = scratch / "plant.json";
+  write_aircraft_with(plant, "elevator_max_deg", "12.5");
+  const Run r = run(scratch, "compare",
+                    "--smoke --methods feedback_only --plant " + plant.string() +
+                        " --thrust-to-weight-max 0.25 --out " + out.string());
+  INFO(r.stderr_text);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json metrics = nlohmann::json::parse(read_text(out / "metrics.json"));
+  CHECK(metrics["actuators"]["elevator_max_deg"].get<double>() == Approx(12.5).epsilon(1e-14));
+  CHECK(metrics["actuators"]["thrust_to_weight_max"].get<double>() == 0.25);
+  CHECK(metrics["actuators"]["thrust_to_weight_min"].get<double>() == 0.0);
+  // A plant file the model cannot use is refused with the field named, before any run.
+  const fs::path bad = scratch / "bad.json";
+  write_aircraft_with(bad, "CL_alpha", "1e6");
+  const Run refused =
+      run(scratch, "compare", "--smoke --plant " + bad.string() + " --out " + out.string() + "2");
+  CHECK(refused.exit_code == 1);
+  CHECK(lines(refused.stderr_text) == 1);
+  CHECK(refused.stderr_text.find("field 'CL_alpha'") != std::string::npos);
+  CHECK(!fs::exists(out.string() + "2"));
 }
 
 TEST_CASE("experiments: a run replaces the whole folder, so no stale file of another run stays",
