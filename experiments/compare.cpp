@@ -418,6 +418,38 @@ void theorem_section(const ScaledModel& design, const Plants& plants, json& docu
   }
 }
 
+// --thrust-to-weight-max/-min and --elevator-max-deg: each one given overrides its one limit of
+// the plant's aircraft file (the DC-8's when it has none).
+struct LimitOptions {
+  double thrust_to_weight_max = 0.0, thrust_to_weight_min = 0.0, elevator_max_deg = 0.0;
+};
+
+void add_limit_options(CLI::App& app, LimitOptions& o) {
+  const ActuatorLimits dc8 = dc8_actuator_limits();  // shown as the defaults
+  o = {dc8.thrust_to_weight_max, dc8.thrust_to_weight_min,
+       dc8.elevator_max_rad * 180.0 / std::numbers::pi};
+  // Limits must be positive (the minimum thrust may be 0); 10 T/W and 90 deg bound any aircraft.
+  experiments::add_number_option(app, "--thrust-to-weight-max", o.thrust_to_weight_max,
+                                 "thrust limit, T/W (default: the plant file's)", 0.0, 10.0, true);
+  experiments::add_number_option(app, "--thrust-to-weight-min", o.thrust_to_weight_min,
+                                 "idle thrust, T/W (default: the plant file's)", 0.0, 10.0);
+  experiments::add_number_option(app, "--elevator-max-deg", o.elevator_max_deg,
+                                 "elevator travel, deg (default: the plant file's)", 0.0, 90.0,
+                                 true);
+}
+
+ActuatorLimits plant_limits(const CLI::App& app, const LimitOptions& o, const AircraftData& plant) {
+  ActuatorLimits limits =
+      plant.actuators ? actuator_limits(*plant.actuators) : dc8_actuator_limits();
+  if (app.count("--thrust-to-weight-max") > 0) limits.thrust_to_weight_max = o.thrust_to_weight_max;
+  if (app.count("--thrust-to-weight-min") > 0) limits.thrust_to_weight_min = o.thrust_to_weight_min;
+  if (app.count("--elevator-max-deg") > 0) {
+    limits.elevator_max_rad = o.elevator_max_deg * std::numbers::pi / 180.0;
+  }
+  validate(limits);
+  return limits;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -448,34 +480,15 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(experiments::number_in(0.0, 1e3, true))
       ->capture_default_str();
-  // The limits of the plant's aircraft file (the DC-8's when it has none); each option given
-  // overrides its one limit.
-  const ActuatorLimits dc8 = dc8_actuator_limits();
-  double thrust_to_weight_max = dc8.thrust_to_weight_max;
-  double thrust_to_weight_min = dc8.thrust_to_weight_min;
-  double elevator_max_deg = dc8.elevator_max_rad * 180.0 / std::numbers::pi;
-  // Limits must be positive (the minimum thrust may be 0); 10 T/W and 90 deg bound any aircraft.
-  experiments::add_number_option(app, "--thrust-to-weight-max", thrust_to_weight_max,
-                                 "thrust limit, T/W (default: the plant file's)", 0.0, 10.0, true);
-  experiments::add_number_option(app, "--thrust-to-weight-min", thrust_to_weight_min,
-                                 "idle thrust, T/W (default: the plant file's)", 0.0, 10.0);
-  experiments::add_number_option(app, "--elevator-max-deg", elevator_max_deg,
-                                 "elevator travel, deg (default: the plant file's)", 0.0, 90.0,
-                                 true);
+  LimitOptions limit_options;
+  add_limit_options(app, limit_options);
   return experiments::run_experiment(argc, argv, app, [&] {
     ResultFolder folder(options.out, "compare");  // before the work: a bad --out fails at once
     const Settings settings = parse_settings(methods, lambdas, options.smoke);
     const AircraftData aircraft = experiments::load_aircraft(options);
     const AircraftData plant_aircraft =
         plant_file.empty() ? aircraft : read_aircraft_file(plant_file);
-    ActuatorLimits limits =
-        plant_aircraft.actuators ? actuator_limits(*plant_aircraft.actuators) : dc8;
-    if (app.count("--thrust-to-weight-max") > 0) limits.thrust_to_weight_max = thrust_to_weight_max;
-    if (app.count("--thrust-to-weight-min") > 0) limits.thrust_to_weight_min = thrust_to_weight_min;
-    if (app.count("--elevator-max-deg") > 0) {
-      limits.elevator_max_rad = elevator_max_deg * std::numbers::pi / 180.0;
-    }
-    validate(limits);
+    const ActuatorLimits limits = plant_limits(app, limit_options, plant_aircraft);
     const ScaledModel design = scale(aircraft);
     const Plants plants{Plant(plant_aircraft, {ActuatorMode::ideal, limits, false}),
                         Plant(plant_aircraft, {ActuatorMode::limited, limits, false})};

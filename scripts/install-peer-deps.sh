@@ -9,17 +9,4 @@ if /usr/bin/python3 -c 'import numpy, scipy' >/dev/null 2>&1; then
   exit 0
 fi
 
-if [ "$(id -u)" -eq 0 ]; then
-  as_root=()
-elif command -v sudo >/dev/null 2>&1; then
-  as_root=(sudo)
-else
-  echo "install-peer-deps: python3-scipy missing, and not root and no sudo: install it by hand" >&2
-  exit 1
-fi
-
-echo "install-peer-deps: installing python3-scipy"
-export DEBIAN_FRONTEND=noninteractive
-"${as_root[@]}" apt-get update -qq
-"${as_root[@]}" apt-get install -y -qq --no-install-recommends python3-scipy python3-numpy
-echo "install-peer-deps: done"
+exec "$(dirname "$0")/apt-install.sh" install-peer-deps python3-scipy python3-numpy

@@ -2,6 +2,7 @@
 // end. Tests never share a fixed file or folder name, as CTest runs them side by side.
 #pragma once
 
+#include <cstddef>
 #include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
@@ -30,3 +31,16 @@ class TemporaryFolder {
  private:
   std::filesystem::path path_;
 };
+
+// The staging folders `.<name>.staging-*` a ResultFolder leaves beside `target` (tests of
+// result folders count them: none may stay after a run).
+inline std::size_t staging_folders_beside(const std::filesystem::path& target) {
+  std::string prefix = ".";  // appended, not "." + name + ...: GCC 12 warns on that (-Wrestrict)
+  prefix += target.filename().string();
+  prefix += ".staging-";
+  std::size_t count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(target.parent_path())) {
+    if (entry.path().filename().string().starts_with(prefix)) ++count;
+  }
+  return count;
+}

@@ -103,18 +103,6 @@ std::vector<std::string> names_in(const fs::path& folder) {
   return names;
 }
 
-// Staging folders `.<name>.staging-*` beside `target`.
-std::size_t staging_folders_beside(const fs::path& target) {
-  std::string prefix = ".";  // appended, not "." + name + ...: GCC 12 warns on that (-Wrestrict)
-  prefix += target.filename().string();
-  prefix += ".staging-";
-  std::size_t count = 0;
-  for (const auto& entry : fs::directory_iterator(target.parent_path())) {
-    if (entry.path().filename().string().starts_with(prefix)) ++count;
-  }
-  return count;
-}
-
 bool any_temporary_file(const fs::path& folder) {
   for (const auto& [name, content] : snapshot(folder)) {
     if (name.find(".tmp") != std::string::npos) return true;

@@ -39,18 +39,6 @@ std::vector<std::string> names_in(const fs::path& folder) {
   return names;
 }
 
-// The folders `.<name>.staging-*` beside `target`.
-std::size_t staging_folders_beside(const fs::path& target) {
-  std::string prefix = ".";  // appended, not "." + name + ...: GCC 12 warns on that (-Wrestrict)
-  prefix += target.filename().string();
-  prefix += ".staging-";
-  std::size_t count = 0;
-  for (const auto& entry : fs::directory_iterator(target.parent_path())) {
-    if (entry.path().filename().string().starts_with(prefix)) ++count;
-  }
-  return count;
-}
-
 void write_set(const fs::path& target, const std::string& tag, bool second_file = true) {
   ResultFolder folder(target, "test");
   write_file_atomically(folder.file("a.csv"), tag);

@@ -227,38 +227,63 @@ void set_stop_time(CvodeRun& run, double stop) {
   run.data.before_segment_end = std::nextafter(stop, -std::numeric_limits<double>::infinity());
 }
 
-// Integrates through every output time, restarting at each stop before the end.
-OdeStatistics integrate_segments(const OdeProblem& p, CvodeRun& run) {
-  void* const mem = run.cvode.get();
-  const std::span<const double> state(N_VGetArrayPointer(run.y.get()), p.dimension);
+// Integrates through every output time, restarting at each stop before the end. The loop CVODE
+// and ARKODE's ERKStep share; `Stepper` holds the solver's calls: name, success, evolve(t_out,
+// t), restart(t), set_stop(stop), add_statistics(total), flag_name(flag).
+template <class Stepper>
+OdeStatistics integrate_segments(const OdeProblem& p, Stepper stepper, CallbackData& data,
+                                 N_Vector y) {
+  const std::span<const double> state(N_VGetArrayPointer(y), p.dimension);
   const double tiny = time_tolerance(p);
   const std::vector<double> stops = segment_stops(p, tiny);
   std::size_t segment = 0;
-  set_stop_time(run, stops[segment]);
+  stepper.set_stop(stops[segment]);
   double t = p.t0;
   OdeStatistics statistics;
   for (const double t_out : p.output_times) {
     while (t_out - t > tiny) {
-      const int flag = CVode(mem, t_out, run.y.get(), &t, CV_NORMAL);
-      if (run.data.exception) std::rethrow_exception(run.data.exception);
+      const int flag = stepper.evolve(t_out, &t);
+      if (data.exception) std::rethrow_exception(data.exception);
       if (flag < 0) {
-        throw_integration_error("CVODE", t, flag_name(flag, CVodeGetReturnFlagName),
-                                run.data.non_finite, run.data.cvode_message, state);
+        // ARKODE returns the time of the failed attempt (t_n + c_i h of the failing stage),
+        // CVODE that of the last step; the state is that of the last step for both.
+        throw_integration_error(Stepper::name, t, stepper.flag_name(flag), data.non_finite,
+                                data.cvode_message, state);
       }
       if (segment + 1 < stops.size() && t >= stops[segment] - tiny) {
         // At a breakpoint: restart so that no step or interpolant spans it.
-        add_statistics(mem, statistics);
-        check_setup(CVodeReInit(mem, t, run.y.get()), "CVodeReInit", run.data);
+        stepper.add_statistics(statistics);
+        stepper.restart(t);
         ++statistics.restarts;
-        set_stop_time(run, stops[++segment]);
+        stepper.set_stop(stops[++segment]);
       }
-      if (flag == CV_SUCCESS) break;  // t == t_out
+      if (flag == Stepper::success) break;  // t == t_out
     }
     if (*p.observer) (*p.observer)(t_out, state);
   }
-  add_statistics(mem, statistics);
+  stepper.add_statistics(statistics);
   return statistics;
 }
+
+// CVODE's calls for integrate_segments.
+struct CvodeStepper {
+  static constexpr const char* name = "CVODE";
+  static constexpr int success = CV_SUCCESS;
+  CvodeRun* run;
+  int evolve(double t_out, double* t) const {
+    return CVode(run->cvode.get(), t_out, run->y.get(), t, CV_NORMAL);
+  }
+  void restart(double t) const {
+    check_setup(CVodeReInit(run->cvode.get(), t, run->y.get()), "CVodeReInit", run->data);
+  }
+  void set_stop(double stop) const { set_stop_time(*run, stop); }
+  void add_statistics(OdeStatistics& total) const {
+    ode_internal::add_statistics(run->cvode.get(), total);
+  }
+  std::string flag_name(int flag) const {
+    return ode_internal::flag_name(flag, CVodeGetReturnFlagName);
+  }
+};
 
 // ---- ARKODE ERKStep -------------------------------------------------------------------------
 
@@ -333,38 +358,24 @@ void add_erk_statistics(void* erk, OdeStatistics& total) {
   total.error_test_failures += value;
 }
 
-OdeStatistics integrate_erk_segments(const OdeProblem& p, ArkodeRun& run) {
-  void* const mem = run.erk.get();
-  const std::span<const double> state(N_VGetArrayPointer(run.y.get()), p.dimension);
-  const double tiny = time_tolerance(p);
-  const std::vector<double> stops = segment_stops(p, tiny);
-  std::size_t segment = 0;
-  set_erk_stop_time(run, stops[segment]);
-  double t = p.t0;
-  OdeStatistics statistics;
-  for (const double t_out : p.output_times) {
-    while (t_out - t > tiny) {
-      const int flag = ERKStepEvolve(mem, t_out, run.y.get(), &t, ARK_NORMAL);
-      if (run.data.exception) std::rethrow_exception(run.data.exception);
-      if (flag < 0) {
-        // ARKODE returns the time of the failed attempt (t_n + c_i h of the failing stage);
-        // the state is that of the last step.
-        throw_integration_error("ARKODE", t, flag_name(flag, ERKStepGetReturnFlagName),
-                                run.data.non_finite, run.data.cvode_message, state);
-      }
-      if (segment + 1 < stops.size() && t >= stops[segment] - tiny) {
-        add_erk_statistics(mem, statistics);
-        check_arkode(ERKStepReInit(mem, rhs_callback, t, run.y.get()), "ERKStepReInit", run.data);
-        ++statistics.restarts;
-        set_erk_stop_time(run, stops[++segment]);
-      }
-      if (flag == ARK_SUCCESS) break;  // t == t_out
-    }
-    if (*p.observer) (*p.observer)(t_out, state);
+// ARKODE ERKStep's calls for integrate_segments.
+struct ErkStepper {
+  static constexpr const char* name = "ARKODE";
+  static constexpr int success = ARK_SUCCESS;
+  ArkodeRun* run;
+  int evolve(double t_out, double* t) const {
+    return ERKStepEvolve(run->erk.get(), t_out, run->y.get(), t, ARK_NORMAL);
   }
-  add_erk_statistics(mem, statistics);
-  return statistics;
-}
+  void restart(double t) const {
+    check_arkode(ERKStepReInit(run->erk.get(), rhs_callback, t, run->y.get()), "ERKStepReInit",
+                 run->data);
+  }
+  void set_stop(double stop) const { set_erk_stop_time(*run, stop); }
+  void add_statistics(OdeStatistics& total) const { add_erk_statistics(run->erk.get(), total); }
+  std::string flag_name(int flag) const {
+    return ode_internal::flag_name(flag, ERKStepGetReturnFlagName);
+  }
+};
 
 }  // namespace
 
@@ -373,7 +384,7 @@ OdeStatistics integrate_arkode_erk(const OdeProblem& problem) {
   run.data.f = problem.f;
   run.data.dimension = problem.dimension;
   create_erkstep(problem, run);
-  return integrate_erk_segments(problem, run);
+  return integrate_segments(problem, ErkStepper{&run}, run.data, run.y.get());
 }
 
 OdeStatistics integrate_cvode(const OdeProblem& problem) {
@@ -382,7 +393,7 @@ OdeStatistics integrate_cvode(const OdeProblem& problem) {
   run.data.dimension = problem.dimension;
   create_vectors(problem, run);
   create_cvode(problem, run);
-  return integrate_segments(problem, run);
+  return integrate_segments(problem, CvodeStepper{&run}, run.data, run.y.get());
 }
 
 }  // namespace ctol::ode_internal
