@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "ctol/errors.hpp"
 #include "ctol/results_io.hpp"
 
 namespace ctol::experiments {
@@ -87,6 +88,26 @@ void add_noe_options(CLI::App& app, NoeParameters& noe) {
   // 1e5 m is about where the atmosphere ends: a bigger climb is no manoeuvre of this model.
   add_number_option(app, "--height", noe.height_m, "NOE peak height, m", -1e5, 1e5);
   add_number_option(app, "--duration", noe.duration_s, "NOE duration, s", 0.0, kMaxDurationS, true);
+}
+
+CLI::Option* add_slips_option(CLI::App& app, std::string& list) {
+  const CLI::Validator known_slips(
+      [](std::string& text) -> std::string {
+        try {
+          parse_slips(text);
+          return {};
+        } catch (const InputError& e) {
+          return e.what();
+        }
+      },
+      "LIST");
+  return app
+      .add_option("--slips", list,
+                  fmt::format("printed equation slips of the controller side, comma-separated "
+                              "({}); the plant stays eqs (6)-(10)",
+                              fmt::join(equation_slip_names(), ", ")))
+      ->check(known_slips)
+      ->capture_default_str();
 }
 
 void check_inversion_health(const BoundedSolution& solution, double residual_41) {

@@ -11,6 +11,7 @@
 
 #include "ctol/aircraft.hpp"
 #include "ctol/commands.hpp"
+#include "ctol/equation_slips.hpp"
 #include "ctol/stable_inversion.hpp"
 
 namespace ctol::experiments {
@@ -44,6 +45,10 @@ CLI::Option* add_number_option(CLI::App& app, const std::string& name, double& v
 
 // --height and --duration of the NOE manoeuvre (eq (43)).
 void add_noe_options(CLI::App& app, NoeParameters& noe);
+
+// --slips LIST: the printed equation slips of the controller side (equation_slips.hpp), default
+// none. An unknown name is a bad command line (one line naming it and the known ones, exit 2).
+CLI::Option* add_slips_option(CLI::App& app, std::string& list);
 
 // Health of a bounded solution before anything is built on it: the residual of (41) must be
 // below 1e-2 of max |theta*''| + 1e-8 rad/s^2 (README, Changing things), and finite.

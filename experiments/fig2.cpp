@@ -24,13 +24,18 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   double rtol = 1e-10;
   experiments::add_number_option(app, "--rtol", rtol, "CVODE relative tolerance", 1e-14, 1e-3);
+  std::string slips = "none";
+  experiments::add_slips_option(app, slips);
   return experiments::run_experiment(argc, argv, app, [&] {
     ResultFolder folder(options.out, "fig2");  // before the work: a bad --out fails at once
     const AircraftData aircraft = experiments::load_aircraft(options);
-    const ScaledModel model = scale(aircraft);
+    // The controller's model: the printed slips, if any, on the plant's constants.
+    ScaledModel model = scale(aircraft);
+    model.slips = parse_slips(slips);
     const double speed_before = 100.0, speed = 130.0;
     const NominalSystem nominal = nominal_system(model, speed);
-    const TrimPoint start = trim_level_flight(model, speed_before);
+    // The aircraft starts in its own level trim (eqs (6)-(10)), whatever the controller assumes.
+    const TrimPoint start = trim_level_flight(scale(aircraft), speed_before);
     const auto command = std::make_shared<const NoeManeuver>(
         NoeParameters{.speed_mps = speed, .speed_before_mps = speed_before});
     // theta* of eq (26)
@@ -67,6 +72,7 @@ int main(int argc, char** argv) {
     const TrackingMetrics metrics = tracking_metrics(primary);
     nlohmann::json document = to_json(metrics);
     document["model"] = to_json(model);
+    document["slips"] = to_json(model.slips);
     document["gains"] = to_json(primary_is_lqr ? lqr : printed);
     document["gains_source"] = gains_choice;
     const State initial_si = state_to_si(start.state, model.g);

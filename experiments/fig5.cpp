@@ -42,9 +42,13 @@ int main(int argc, char** argv) {
   experiments::add_number_option(app, "--step", inversion.step_s, "grid step, s", 1e-4, 0.1);
   experiments::add_number_option(app, "--tolerance", inversion.tolerance_rad,
                                  "Picard stop on the update, rad", 1e-14, 1e-3);
+  std::string slips = "none";
+  experiments::add_slips_option(app, slips);
   return experiments::run_experiment(argc, argv, app, [&] {
     ResultFolder folder(options.out, "fig5");  // before the work: a bad --out fails at once
-    const ScaledModel model = scale(experiments::load_aircraft(options));
+    // The inversion's model: the printed slips of (13)-(14), if any, on the aircraft's constants.
+    ScaledModel model = scale(experiments::load_aircraft(options));
+    model.slips = parse_slips(slips);
     noe.speed_before_mps = noe.speed_mps;
     const auto command = std::make_shared<const NoeManeuver>(noe);
     const InternalDynamics dynamics(model, command, noe.speed_mps);
@@ -84,6 +88,7 @@ int main(int argc, char** argv) {
     const PitchReferencePoint at_zero = reference.at(0.0);
     nlohmann::json document;
     document["model"] = to_json(model);
+    document["slips"] = to_json(model.slips);
     document["command"] = command->describe();
     document["inversion_options"] = {{"step_s", inversion.step_s},
                                      {"tolerance_rad", inversion.tolerance_rad},

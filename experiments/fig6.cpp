@@ -25,10 +25,14 @@ int main(int argc, char** argv) {
   app.add_option("--gains", gains_choice, "pitch-loop gains k: printed or the suite's LQR design")
       ->check(CLI::IsMember({"printed", "lqr"}))
       ->capture_default_str();
+  std::string slips = "none";
+  experiments::add_slips_option(app, slips);
   return experiments::run_experiment(argc, argv, app, [&] {
     ResultFolder folder(options.out, "fig6");  // before the work: a bad --out fails at once
     const AircraftData aircraft = experiments::load_aircraft(options);
-    const ScaledModel model = scale(aircraft);
+    // The controller's and the inversion's model: the printed slips, if any.
+    ScaledModel model = scale(aircraft);
+    model.slips = parse_slips(slips);
     const Plant plant(aircraft);  // the design model itself, ideal actuators: the paper's case
     const auto command = std::make_shared<const NoeManeuver>(noe);
     const NominalSystem nominal = nominal_system(model, noe.speed_mps);
@@ -63,6 +67,7 @@ int main(int argc, char** argv) {
                           {"feedback_only_same_gains", paper_start, trim_reference}};
     nlohmann::json document;
     document["model"] = to_json(model);
+    document["slips"] = to_json(model.slips);
     document["gains"] = to_json(gains);
     document["gains_source"] = gains_choice;
     document["command"] = command->describe();

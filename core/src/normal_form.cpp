@@ -16,7 +16,9 @@ namespace ctol {
 //   z':     gamma_z' = 1/v, alpha_z' = -1/v, N_gamma = 0, T_gamma = 1, v_z' = 0 at z' = 0
 //           -> G_z' = a_l c v - ((1-K1)/v) (s (u_T - u_alpha) - cos u)
 // and each entry of the pitch row is G_./eps.
-NominalSystem nominal_system(const ScaledModel& m, double airspeed_mps) {
+namespace {
+
+NominalSystem derived_nominal_system(const ScaledModel& m, double airspeed_mps) {
   NominalSystem n;
   n.trim = trim_level_flight(m, airspeed_mps);
   const double v = airspeed_mps / m.g;
@@ -44,6 +46,51 @@ NominalSystem nominal_system(const ScaledModel& m, double airspeed_mps) {
   n.A(3, 2) = G_theta / m.eps;
   n.A(3, 3) = G_theta_dot / m.eps;
   n.B << 0.0, 1.0, 0.0, G_vz / m.eps;
+  return n;
+}
+
+// d/dh f(h) at 0 by the five-point central difference: error O(h^4), rounding eps |f| / h.
+template <class F>
+double five_point_derivative(const F& f, double h) {
+  return (-f(2.0 * h) + 8.0 * f(h) - 8.0 * f(-h) + f(-2.0 * h)) / (12.0 * h);
+}
+
+}  // namespace
+
+NominalSystem nominal_system_by_differences(const ScaledModel& m, double airspeed_mps) {
+  NominalSystem n;
+  n.trim = trim_level_flight(m, airspeed_mps);
+  const State trim = n.trim.state;
+  auto pitch_acceleration = [&](int index, double delta, double v_z) {
+    State s = trim;
+    s[index] += delta;
+    return transform_controls(m, s, Demand{0.0, v_z}).u_m;
+  };
+  const double h = 1e-4;  // rad, rad/s, g; about 1e-11 relative rounding, 1e-15 truncation
+  const double v = trim[state_index::x_dot];
+  n.A(0, 1) = 1.0;
+  n.A(2, 3) = 1.0;
+  n.A(3, 1) = five_point_derivative(
+      [&](double d) { return pitch_acceleration(state_index::z_dot, d, 0.0); }, h * v);
+  n.A(3, 2) = five_point_derivative(
+      [&](double d) { return pitch_acceleration(state_index::theta, d, 0.0); }, h);
+  n.A(3, 3) = five_point_derivative(
+      [&](double d) { return pitch_acceleration(state_index::theta_dot, d, 0.0); }, h);
+  const double b4 = five_point_derivative(
+      [&](double d) { return pitch_acceleration(state_index::theta, 0.0, d); }, h);
+  n.B << 0.0, 1.0, 0.0, b4;
+  return n;
+}
+
+NominalSystem nominal_system(const ScaledModel& m, double airspeed_mps) {
+  const EquationSlips& slips = m.slips;
+  if (!slips.any()) return derived_nominal_system(m, airspeed_mps);
+  // A slipped transform has no analytic Jacobian here: differences of the transform it uses.
+  NominalSystem n = slips.thrust_13 || slips.k2_13 || slips.quadratic_14
+                        ? nominal_system_by_differences(m, airspeed_mps)
+                        : derived_nominal_system(m, airspeed_mps);
+  if (slips.a42_sign) n.A(3, 1) = -n.A(3, 1);  // the sign slip the printed gains imply
+  if (slips.b_24) n.B << 0.0, 1.0, 0.0, 1.0;   // B of (24) as printed
   return n;
 }
 

@@ -33,6 +33,13 @@ Plant::Plant(const AircraftData& aircraft, Actuators actuators)
 }
 
 Plant::Plant(const ScaledModel& model, Actuators actuators) : model_(model), actuators_(actuators) {
+  if (model.slips.any()) {
+    // The aircraft flies eqs (6)-(10) as derived; the printed slips are the controller's.
+    throw InputError(fmt::format(
+        "plant: a model with printed equation slips ({}) is a controller-side model; the plant "
+        "always integrates the derived eqs (6)-(10)",
+        describe(model.slips)));
+  }
   check_actuators(actuators_);
   if (actuators_.mode == ActuatorMode::limited) {
     throw InputError(

@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ctol/equation_slips.hpp"
+
 namespace ctol {
 
 // One number of the data set with the place it comes from (or the target it is calibrated to).
@@ -75,6 +77,11 @@ struct ScaledModel {
   double K3 = 0.0;         // 2 m K / (rho g S), s^2
   double eps = 0.0;        // eps0 I_y / (m g), s^2: lift (in g) per unit u_m (in 1/s^2)
   double g = 0.0;          // m/s^2, the g of the scaling x = X/g, z = Z/g, v = V/g
+  // The printed slips a controller-side model uses (issue 13); none for every model scale()
+  // gives. The transform, trim, normal form and internal dynamics read them; a Plant refuses a
+  // model with any, so the aircraft always flies the derived eqs (6)-(10). Not in to_json: the
+  // constants are the same.
+  EquationSlips slips;
 };
 
 EliminatedAerodynamics eliminate_elevator(const AircraftData& aircraft);

@@ -7,6 +7,8 @@
 // quadratic (14):   k s^2 u_x^2 - (cos(alpha) + 2 k N s) u_x + (k N^2 + a_d v^2 + T) = 0,
 // s = sin(alpha), and (9) then gives eq (13):
 //   eps u_m = N - [a_l v^2 (1 + c alpha) - K1 cos(gamma) - (K2/m) v theta'] - (1 - K1) u_x s.
+// A model with printed slips (model.slips, equation_slips.hpp) uses the printed terms instead:
+// thrust_13 and k2_13 in (13), quadratic_14 for the whole quadratic (thrust_quadratic).
 #pragma once
 
 #include "ctol/dynamics.hpp"
@@ -19,7 +21,8 @@ struct Demand {
   double v_z = 0.0;
 };
 
-// The coefficients of the quadratic (14) in the form a u^2 - beta u + C = 0, and its terms.
+// The coefficients of the quadratic (14) in the form a u^2 - beta u + C = 0, and its terms
+// (the printed delta, -b, c of (14) when model.slips.quadratic_14).
 struct ThrustQuadratic {
   double a = 0.0;           // k sin^2(alpha)
   double beta = 0.0;        // cos(alpha) + 2 k N sin(alpha)

@@ -21,7 +21,15 @@ struct NominalSystem {
 
 // Analytic Jacobians of eq (13) with (14) at trim (derivation in normal_form.cpp);
 // tests/test_normal_form.cpp checks them against central differences of the full transform.
+// With printed slips (model.slips): the Jacobians of the slipped transform by differences
+// (nominal_system_by_differences) when (13) or (14) is slipped; then a42_sign flips A(3,1) and
+// b_24 sets B = (0, 1, 0, 1), the printed (24). Without slips, the analytic Jacobians.
 NominalSystem nominal_system(const ScaledModel& model, double airspeed_mps);
+
+// Eq (24) from five-point central differences of transform_controls at trim (steps 1e-4 in
+// theta, theta', z'/v and v_z): for any transform, slipped or derived; agrees with the analytic
+// Jacobians of a derived model to about 1e-9 (tests/test_normal_form.cpp).
+NominalSystem nominal_system_by_differences(const ScaledModel& model, double airspeed_mps);
 
 // Eigenvalues of the zero dynamics of the nominal system: theta~'' = a43 theta~ + a44 theta~'.
 // A saddle (one negative, one positive) for a nonminimum phase aircraft. Ordered ascending.

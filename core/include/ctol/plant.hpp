@@ -18,7 +18,8 @@ class Plant {
   // Limits not given in `actuators` are the aircraft file's "actuators" section, if it has one.
   explicit Plant(const AircraftData& aircraft, Actuators actuators = {});
   // From a scaled model alone (e.g. an eps = 0 approximation): no elevator angle is known, so
-  // only ideal actuators are possible (InputError for `limited`).
+  // only ideal actuators are possible (InputError for `limited`). A model with printed
+  // equation slips (model.slips) is refused with InputError: the plant is always eqs (6)-(10).
   explicit Plant(const ScaledModel& model, Actuators actuators = {});
 
   const ScaledModel& model() const { return model_; }
