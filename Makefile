@@ -1,4 +1,4 @@
-# One command per job: `make test`, `make figures`, `make check`, `make bench`.
+# One command per job: `make test`, `make figures`, `make check`, `make bench`, `make slips`.
 # Every target installs what is missing first (scripts/install-deps.sh) and configures CMake.
 
 BUILD      ?= build
@@ -9,7 +9,7 @@ FIGURES    := $(BUILD)/figures
 GNUPLOT    := gnuplot -e "results='$(RESULTS)'; figures='$(FIGURES)'"
 
 .PHONY: all deps configure build test test-sanitize figures check bench bench-peer clean \
-        model gains fig2 fig3 fig5 fig6 fig7 compare format
+        model gains fig2 fig3 fig5 fig6 fig7 compare slips format
 
 all: build
 
@@ -69,6 +69,13 @@ compare: build
 	$(GNUPLOT) paper_figures/compare.gp
 	@scripts/update-readme-table.sh compare $(RESULTS)/compare/table.md
 
+# The paper's printed equations on the controller side, the true plant (issue 13): data, the
+# figure of the Fig 6 errors nearest the paper, and the README's table.
+slips: build
+	$(BUILD)/slips
+	$(GNUPLOT) paper_figures/slips.gp
+	@scripts/update-readme-table.sh slips $(RESULTS)/slips/table.md
+
 FIGURE_PROGRAMS := $(filter $(patsubst paper_figures/%.gp,%,$(wildcard paper_figures/fig*.gp)),fig2 fig5 fig6)
 
 figures: build
@@ -77,7 +84,7 @@ figures: build
 	@ls -1 $(FIGURES)
 
 check: build
-	@for program in model gains $(FIGURE_PROGRAMS); do $(BUILD)/$$program > /dev/null || exit 1; done
+	@for program in model gains $(FIGURE_PROGRAMS) slips; do $(BUILD)/$$program > /dev/null || exit 1; done
 	$(BUILD)/check --paper paper_figures/paper_values.json --results $(RESULTS)
 
 # Google Benchmark timings (repetitions interleaved at random, medians), then the work-precision

@@ -260,6 +260,9 @@ TEST_CASE("experiments: a bad command line is one line with the real bounds and 
       {"fig2", "--no-such-option", "--no-such-option"},
       {"fig2", "--gains optimal", "optimal"},
       {"model", "--aircraft ''", "--aircraft: must not be empty"},
+      {"fig6", "--slips thrust13", "--slips: slips: unknown slip 'thrust13'"},
+      {"fig2", "--slips k2_13,k2_13", "twice"},
+      {"fig5", "--slips thrust_13,bogus", "(known: thrust_13, k2_13, quadratic_14, a42_sign, b_24"},
   };
   for (const Case& c : cases) {
     const Run r = run(scratch, c.program, c.arguments + " --out " + out.string());
@@ -270,7 +273,7 @@ TEST_CASE("experiments: a bad command line is one line with the real bounds and 
     CHECK(r.stderr_text.find(std::string(c.program) + ": error: ") == 0);
     CHECK(!has_digit_run(r.stderr_text));  // no 309-digit DBL_MAX
   }
-  for (const char* program : {"model", "gains", "fig2", "fig5", "fig6", "check"}) {
+  for (const char* program : {"model", "gains", "fig2", "fig5", "fig6", "slips", "check"}) {
     const Run r = run(scratch, program, "--out ''");
     INFO(program << ": " << r.stderr_text);
     CHECK(r.exit_code == 2);
@@ -492,7 +495,7 @@ TEST_CASE("experiments: the horizon is limited before anything is allocated", "[
 TEST_CASE("experiments: check fails results not run with the paper's settings", "[experiments]") {
   const TemporaryFolder scratch;
   const fs::path results = scratch / "results";
-  for (const char* program : {"model", "gains", "fig2", "fig5", "fig6"}) {
+  for (const char* program : {"model", "gains", "fig2", "fig5", "fig6", "slips"}) {
     REQUIRE(run(scratch, program, "--out " + (results / program).string()).exit_code == 0);
   }
   const std::string check = "--results " + results.string();
@@ -524,5 +527,15 @@ TEST_CASE("experiments: check fails results not run with the paper's settings", 
   const Run smoke = run(scratch, "check", check);
   CHECK(smoke.exit_code == 1);
   CHECK(smoke.stdout_text.find("fig2/metrics.json/duration_s: 2.0, expected 120.0") !=
+        std::string::npos);
+
+  // Nor is a figure flown with the printed equations (issue 13): the figures stay derived.
+  REQUIRE(run(scratch, "fig2", "--out " + (results / "fig2").string()).exit_code == 0);
+  REQUIRE(
+      run(scratch, "fig6", "--slips thrust_13 --out " + (results / "fig6").string()).exit_code ==
+      0);
+  const Run slipped = run(scratch, "check", check);
+  CHECK(slipped.exit_code == 1);
+  CHECK(slipped.stdout_text.find("fig6/metrics.json/slips: [\"thrust_13\"], expected []") !=
         std::string::npos);
 }
