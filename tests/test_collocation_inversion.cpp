@@ -244,3 +244,34 @@ TEST_CASE("collocation: bad options are InputError", "[collocation]") {
   options.step_s = -0.01;
   CHECK_THROWS_AS(ctol::invert_collocation(saddle, options), ctol::InputError);
 }
+
+TEST_CASE("collocation: agrees with Picard on the printed (13)-(14) as well (issue 13)",
+          "[collocation]") {
+  ctol::ScaledModel model = ctol::scale(ctol::dc8_default());
+  const ctol::ScaledModel derived = model;
+  model.slips = ctol::parse_slips("thrust_13,k2_13,quadratic_14");
+  const auto command = std::make_shared<const ctol::NoeManeuver>(ctol::NoeParameters{});
+  const ctol::InternalDynamics slipped(model, command, 130.0);
+  const ctol::InternalDynamics plain(derived, command, 130.0);
+  // The slips reach the linearisation the inversion starts from.
+  CHECK(slipped.trim_theta() != plain.trim_theta());
+  CHECK(slipped.a44() == Approx(0.0).margin(1e-8));
+  const BoundedSolution c = ctol::invert_collocation(slipped);
+  ctol::InversionOptions picard_options;
+  picard_options.tolerance_rad = 1e-12;
+  const BoundedSolution p = ctol::invert_picard(slipped, picard_options);
+  REQUIRE(c.grid.t == p.grid.t);
+  double gap = 0.0;
+  for (std::size_t i = 0; i < c.grid.t.size(); ++i) {
+    gap = std::max(gap, std::abs(c.theta[i] - p.theta[i]));
+  }
+  CHECK(gap < 1e-8);
+  // theta*(0) of the printed equations differs from the derived one (0.025366 against 0.025042).
+  const BoundedSolution d = ctol::invert_picard(plain, picard_options);
+  auto at_zero = [](const BoundedSolution& s) {
+    const auto node = std::find(s.grid.t.begin(), s.grid.t.end(), 0.0);
+    REQUIRE(node != s.grid.t.end());
+    return s.theta[static_cast<std::size_t>(node - s.grid.t.begin())];
+  };
+  CHECK(std::abs(at_zero(p) - at_zero(d)) > 1e-4);
+}

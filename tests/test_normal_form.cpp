@@ -91,3 +91,17 @@ TEST_CASE("normal form: eq (18) agrees with A(3,2) to the order of its approxima
     CHECK(std::abs(n.A(3, 2) - eq18) < 0.05 * n.A(3, 2));
   }
 }
+
+TEST_CASE("normal form: the differences route (used for printed slips) matches the analytic one",
+          "[normal_form]") {
+  const ScaledModel m = scale(dc8_default());
+  for (double speed : {100.0, 130.0, 180.0}) {
+    const NominalSystem analytic = nominal_system(m, speed);
+    const NominalSystem differences = nominal_system_by_differences(m, speed);
+    CHECK(differences.trim.theta == analytic.trim.theta);
+    for (int j = 1; j < 4; ++j) {
+      CHECK(differences.A(3, j) == Approx(analytic.A(3, j)).epsilon(1e-8).margin(1e-9));
+    }
+    CHECK(differences.B[3] == Approx(analytic.B[3]).epsilon(1e-8));
+  }
+}

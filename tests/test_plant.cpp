@@ -205,3 +205,12 @@ TEST_CASE("plant: a plant other than the design model is what the run integrates
   CHECK(same < 1e-6);
   CHECK(mismatched > 1e-3);
 }
+
+TEST_CASE("plant: a model with printed equation slips is refused (issue 13)", "[plant]") {
+  ScaledModel slipped = scale(dc8_default());
+  slipped.slips = parse_slips("k2_13");
+  CHECK_THROWS_AS(Plant(slipped), InputError);
+  CHECK_THROWS_WITH(Plant(slipped), Catch::Contains("k2_13") && Catch::Contains("controller-side"));
+  CHECK_NOTHROW(Plant(scale(dc8_default())));
+  CHECK_FALSE(Plant(dc8_default()).model().slips.any());
+}
