@@ -15,8 +15,9 @@ namespace {
 //   c = (K3/v^2) N^2 cos(alpha) + N sin(alpha) + (v_z + 1) sin(theta) + v_x cos(theta)
 //       + a_d v^2 cos(alpha),
 // with N = (v_z + 1) cos(gamma) - v_x sin(gamma). It is not the derived quadratic times
-// cos(alpha): the sign of the N term of b differs, and c holds N sin(alpha) twice over (since
-// (v_z + 1) sin(theta) + v_x cos(theta) = N sin(alpha) + T cos(alpha)).
+// cos(alpha): the sign of the N term of b differs, and c has 2 N sin(alpha) more than
+// (k N^2 + a_d v^2 + T) cos(alpha), since (v_z + 1) sin(theta) + v_x cos(theta) =
+// N sin(alpha) + T cos(alpha).
 void printed_quadratic_14(const ScaledModel& m, const FlightPath& p, const Demand& d,
                           ThrustQuadratic& q) {
   const double v2 = p.v * p.v;
