@@ -104,102 +104,127 @@ std::vector<std::string> check_settings(const std::filesystem::path& results, co
   return mismatches;
 }
 
-}  // namespace
+// Every entry has its keys, a reason when it is not required, and a known comparison; the file
+// has the "expect" section.
+void validate_paper_file(const json& paper, const std::filesystem::path& paper_file) {
+  const std::vector<std::string> keys = {"id",         "quantity",  "paper", "where",   "suite",
+                                         "comparison", "tolerance", "why",   "required"};
+  for (const json& entry : paper.at("entries")) {
+    for (const std::string& key : keys) {
+      if (!entry.contains(key)) {
+        throw ctol::InputError(fmt::format("{}: entry '{}' lacks '{}'", paper_file.string(),
+                                           entry.value("id", "?"), key));
+      }
+    }
+    if (!entry["required"].get<bool>() && !entry.contains("known_discrepancy")) {
+      throw ctol::InputError(fmt::format("{}: entry '{}' is not required but gives no reason",
+                                         paper_file.string(), entry["id"].get<std::string>()));
+    }
+    passes(entry["comparison"].get<std::string>(), 1.0, 1.0, 1.0);  // known comparison
+  }
+  if (!paper.contains("expect") || !paper["expect"].contains("files") ||
+      !paper["expect"].contains("relative_tolerance")) {
+    throw ctol::InputError(
+        fmt::format("{}: no \"expect\" section with \"files\" and "
+                    "\"relative_tolerance\" (the settings each file must show)",
+                    paper_file.string()));
+  }
+}
 
-int main(int argc, char** argv) {
-  using namespace ctol;
-  CLI::App app{"Compare every reproduced number with the published one", "check"};
+struct Tally {
+  int required_failures = 0, known = 0, passed = 0;
+};
+
+// Compares every entry with the results, prints its row and returns the report.
+json compare_entries(const json& paper, const std::filesystem::path& results,
+                     std::map<std::string, json>& cache, Tally& tally) {
+  json report = json::array();
+  fmt::print("{:<28} {:>12} {:>14} {:>12}  {}\n", "quantity", "paper", "suite", "tolerance",
+             "result");
+  for (const json& entry : paper["entries"]) {
+    const std::string comparison = entry["comparison"].get<std::string>();
+    const double published = entry["paper"].get<double>();
+    const double tolerance = entry["tolerance"].get<double>();
+    const double suite = lookup(results, entry["suite"], cache);
+    const bool ok = passes(comparison, published, suite, tolerance);
+    const bool required = entry["required"].get<bool>();
+    std::string verdict = ok ? "pass" : (required ? "FAIL" : "known discrepancy");
+    if (ok) ++tally.passed;
+    if (!ok && required) ++tally.required_failures;
+    if (!ok && !required) ++tally.known;
+    fmt::print("{:<28} {:>12.6g} {:>14.6g} {:>12}  {}\n", entry["id"].get<std::string>(), published,
+               suite, describe_tolerance(comparison, tolerance), verdict);
+    json line = {{"id", entry["id"]},        {"quantity", entry["quantity"]},
+                 {"paper", published},       {"suite", suite},
+                 {"comparison", comparison}, {"tolerance", tolerance},
+                 {"required", required},     {"pass", ok},
+                 {"verdict", verdict},       {"where", entry["where"]},
+                 {"why", entry["why"]}};
+    if (entry.contains("known_discrepancy")) line["known_discrepancy"] = entry["known_discrepancy"];
+    report.push_back(line);
+  }
+  return report;
+}
+
+struct CheckOptions {
   std::filesystem::path paper_file =
       std::filesystem::path(CTOL_SOURCE_DIR) / "paper_figures" / "paper_values.json";
   std::filesystem::path results = CTOL_RESULTS_DIR;
   std::filesystem::path out;
   bool smoke = false;
-  app.add_option("--paper", paper_file, "published values with tolerances")->capture_default_str();
-  app.add_option("--results", results, "results folder of the experiments")->capture_default_str();
-  app.add_option("--out", out, "where check.json goes (default: the results folder)")
+};
+
+void run_check(const CheckOptions& o) {
+  const json paper = ctol::read_json(o.paper_file);
+  validate_paper_file(paper, o.paper_file);
+  if (o.smoke) {
+    fmt::print("check: {} entries in {} are well formed\n", paper["entries"].size(),
+               o.paper_file.string());
+    return;
+  }
+  std::map<std::string, json> cache;
+  int settings = 0, differing = 0;
+  const std::vector<std::string> mismatches =
+      check_settings(o.results, paper.at("expect"), cache, settings, differing);
+  for (const std::string& line : mismatches) {
+    fmt::print("setting {}  FAIL: not the paper's setting\n", line);
+  }
+  Tally tally;
+  const json report = compare_entries(paper, o.results, cache, tally);
+  tally.required_failures += static_cast<int>(mismatches.size());
+  ctol::write_json((o.out.empty() ? o.results : o.out) / "check.json",
+                   {{"entries", report},
+                    {"settings_checked", settings},
+                    {"settings_differing", differing},
+                    {"settings_mismatches", mismatches},
+                    {"passed", tally.passed},
+                    {"known_discrepancies", tally.known},
+                    {"required_failures", tally.required_failures}});
+  const std::string file = o.paper_file.filename().string();
+  fmt::print("check: {} passed, {} known discrepancies (explained in {}), {} required failures\n",
+             tally.passed, tally.known, file, tally.required_failures);
+  fmt::print("check: {} of {} settings as the paper ran them ({} \"expect\")\n",
+             settings - differing, settings, file);
+  if (tally.required_failures > 0) {
+    throw ctol::Error(
+        fmt::format("{} required failures ({} of them setting values not the paper's)",
+                    tally.required_failures, mismatches.size()));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Compare every reproduced number with the published one", "check"};
+  CheckOptions o;
+  app.add_option("--paper", o.paper_file, "published values with tolerances")
+      ->capture_default_str();
+  app.add_option("--results", o.results, "results folder of the experiments")
+      ->capture_default_str();
+  app.add_option("--out", o.out, "where check.json goes (default: the results folder)")
       ->check(CLI::Validator(
           [](std::string& text) -> std::string { return text.empty() ? "must not be empty" : ""; },
           ""));
-  app.add_flag("--smoke", smoke, "only validate the published-values file");
-  return experiments::run_experiment(argc, argv, app, [&] {
-    const json paper = read_json(paper_file);
-    const std::vector<std::string> keys = {"id",         "quantity",  "paper", "where",   "suite",
-                                           "comparison", "tolerance", "why",   "required"};
-    for (const json& entry : paper.at("entries")) {
-      for (const std::string& key : keys) {
-        if (!entry.contains(key)) {
-          throw InputError(fmt::format("{}: entry '{}' lacks '{}'", paper_file.string(),
-                                       entry.value("id", "?"), key));
-        }
-      }
-      if (!entry["required"].get<bool>() && !entry.contains("known_discrepancy")) {
-        throw InputError(fmt::format("{}: entry '{}' is not required but gives no reason",
-                                     paper_file.string(), entry["id"].get<std::string>()));
-      }
-      passes(entry["comparison"].get<std::string>(), 1.0, 1.0, 1.0);  // known comparison
-    }
-    if (!paper.contains("expect") || !paper["expect"].contains("files") ||
-        !paper["expect"].contains("relative_tolerance")) {
-      throw InputError(
-          fmt::format("{}: no \"expect\" section with \"files\" and "
-                      "\"relative_tolerance\" (the settings each file must show)",
-                      paper_file.string()));
-    }
-    if (smoke) {
-      fmt::print("check: {} entries in {} are well formed\n", paper["entries"].size(),
-                 paper_file.string());
-      return;
-    }
-    std::map<std::string, json> cache;
-    int settings = 0, differing = 0;
-    const std::vector<std::string> mismatches =
-        check_settings(results, paper.at("expect"), cache, settings, differing);
-    for (const std::string& line : mismatches) {
-      fmt::print("setting {}  FAIL: not the paper's setting\n", line);
-    }
-    json report = json::array();
-    int required_failures = 0, known = 0, passed = 0;
-    fmt::print("{:<28} {:>12} {:>14} {:>12}  {}\n", "quantity", "paper", "suite", "tolerance",
-               "result");
-    for (const json& entry : paper["entries"]) {
-      const std::string comparison = entry["comparison"].get<std::string>();
-      const double published = entry["paper"].get<double>();
-      const double tolerance = entry["tolerance"].get<double>();
-      const double suite = lookup(results, entry["suite"], cache);
-      const bool ok = passes(comparison, published, suite, tolerance);
-      const bool required = entry["required"].get<bool>();
-      std::string verdict = ok ? "pass" : (required ? "FAIL" : "known discrepancy");
-      if (ok) ++passed;
-      if (!ok && required) ++required_failures;
-      if (!ok && !required) ++known;
-      fmt::print("{:<28} {:>12.6g} {:>14.6g} {:>12}  {}\n", entry["id"].get<std::string>(),
-                 published, suite, describe_tolerance(comparison, tolerance), verdict);
-      json line = {{"id", entry["id"]},        {"quantity", entry["quantity"]},
-                   {"paper", published},       {"suite", suite},
-                   {"comparison", comparison}, {"tolerance", tolerance},
-                   {"required", required},     {"pass", ok},
-                   {"verdict", verdict},       {"where", entry["where"]},
-                   {"why", entry["why"]}};
-      if (entry.contains("known_discrepancy"))
-        line["known_discrepancy"] = entry["known_discrepancy"];
-      report.push_back(line);
-    }
-    required_failures += static_cast<int>(mismatches.size());
-    write_json((out.empty() ? results : out) / "check.json",
-               {{"entries", report},
-                {"settings_checked", settings},
-                {"settings_differing", differing},
-                {"settings_mismatches", mismatches},
-                {"passed", passed},
-                {"known_discrepancies", known},
-                {"required_failures", required_failures}});
-    fmt::print("check: {} passed, {} known discrepancies (explained in {}), {} required failures\n",
-               passed, known, paper_file.filename().string(), required_failures);
-    fmt::print("check: {} of {} settings as the paper ran them ({} \"expect\")\n",
-               settings - differing, settings, paper_file.filename().string());
-    if (required_failures > 0) {
-      throw Error(fmt::format("{} required failures ({} of them setting values not the paper's)",
-                              required_failures, mismatches.size()));
-    }
-  });
+  app.add_flag("--smoke", o.smoke, "only validate the published-values file");
+  return ctol::experiments::run_experiment(argc, argv, app, [&] { run_check(o); });
 }

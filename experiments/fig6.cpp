@@ -3,6 +3,12 @@
 //   paper_initial_state       (0, 130 m/s, 0, 0, 0.0227 rad, 0) as printed;
 //   exact_initial_state       (0, 0, 0, eta_s(0)), where the paper's result 1 says tracking is
 //   exact; feedback_only_same_gains  the printed initial state and gains without the feedforward.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -13,129 +19,158 @@
 #include "ctol/tracking_controller.hpp"
 #include "experiment_common.hpp"
 
-int main(int argc, char** argv) {
-  using namespace ctol;
-  CLI::App app{"Fig 6 and 7: NOE manoeuvre with feedforward plus feedback control", "fig6"};
-  experiments::CommonOptions options;
-  experiments::add_common_options(app, options, "fig6");
+namespace {
+
+using namespace ctol;
+using nlohmann::json;
+
+struct Fig6Options {
+  experiments::CommonOptions common;
   NoeParameters noe;
-  experiments::add_noe_options(app, noe);
   double rtol = 1e-10;
-  experiments::add_number_option(app, "--rtol", rtol, "CVODE relative tolerance", 1e-14, 1e-3);
   std::string gains_choice = "printed";
-  app.add_option("--gains", gains_choice, "pitch-loop gains k: printed or the suite's LQR design")
+  std::string slips = "none";
+};
+
+void add_options(CLI::App& app, Fig6Options& o) {
+  experiments::add_common_options(app, o.common, "fig6");
+  experiments::add_noe_options(app, o.noe);
+  experiments::add_number_option(app, "--rtol", o.rtol, "CVODE relative tolerance", 1e-14, 1e-3);
+  app.add_option("--gains", o.gains_choice, "pitch-loop gains k: printed or the suite's LQR design")
       ->check(CLI::IsMember({"printed", "lqr"}))
       ->capture_default_str();
-  std::string slips = "none";
-  experiments::add_slips_option(app, slips);
-  return experiments::run_experiment(argc, argv, app, [&] {
-    ResultFolder folder(options.out, "fig6");  // before the work: a bad --out fails at once
-    const AircraftData aircraft = experiments::load_aircraft(options);
-    // The controller's and the inversion's model: the printed slips, if any.
-    ScaledModel model = scale(aircraft);
-    model.slips = parse_slips(slips);
-    const Plant plant(aircraft);  // the design model itself, ideal actuators: the paper's case
-    const auto command = std::make_shared<const NoeManeuver>(noe);
-    const NominalSystem nominal = nominal_system(model, noe.speed_mps);
-    FeedbackGains gains = printed_gains_with_feedforward();
-    if (gains_choice == "lqr") gains.k = lqr_k(nominal);
+  experiments::add_slips_option(app, o.slips);
+}
 
-    const InternalDynamics dynamics(model, command, noe.speed_mps);
-    BoundedSolution inversion = invert_picard(dynamics);
-    experiments::check_inversion_health(inversion, inversion.history.back().residual_41);
-    const auto feedforward = std::make_shared<const BoundedPitchReference>(std::move(inversion));
-    const auto trim_reference = std::make_shared<const ConstantPitchReference>(nominal.trim.theta);
+struct Case {
+  const char* name;
+  State start;
+  std::shared_ptr<const PitchReference> reference;
+};
 
-    SimulationOptions simulation;
-    simulation.ode.relative_tolerance = rtol;
-    simulation.duration_s = options.smoke ? 2.0 : noe.duration_s;
-
-    const double g = model.g;
-    State paper_start;
-    paper_start << 0.0, noe.speed_mps / g, 0.0, 0.0, 0.0227, 0.0;
-    State exact_start = paper_start;
-    const PitchReferencePoint eta_s0 = feedforward->at(0.0);
-    exact_start[state_index::theta] = eta_s0.theta;
-    exact_start[state_index::theta_dot] = eta_s0.theta_dot;
-
-    struct Case {
-      const char* name;
-      State start;
-      std::shared_ptr<const PitchReference> reference;
-    };
-    const Case cases[] = {{"paper_initial_state", paper_start, feedforward},
-                          {"exact_initial_state", exact_start, feedforward},
-                          {"feedback_only_same_gains", paper_start, trim_reference}};
-    nlohmann::json document;
-    document["model"] = to_json(model);
-    document["slips"] = to_json(model.slips);
-    document["gains"] = to_json(gains);
-    document["gains_source"] = gains_choice;
-    document["command"] = command->describe();
-    document["eta_s0"] = {eta_s0.theta, eta_s0.theta_dot};
-    document["duration_s"] = simulation.duration_s;
-    document["ode_relative_tolerance"] = rtol;
-    std::vector<std::pair<std::string, CsvTable>> tables;
-    for (const Case& c : cases) {
-      const TrackingController controller(model, command, gains, c.reference);
-      nlohmann::json entry;
-      try {
-        const SimulationResult result =
-            simulate_closed_loop(plant, controller, c.start, simulation);
-        entry = to_json(tracking_metrics(result));
-        entry["ode_statistics"] = to_json(result.statistics);
-        if (plant.actuators().limits) {
-          entry["actuators"] = to_json(actuator_report(result, *plant.actuators().limits));
-        }
-        tables.emplace_back(c.name, trajectory_table(result));
-      } catch (const SimulationError& e) {
-        entry = {{"error", e.what()}};  // reported as the result of that case
-      }
-      const State si = state_to_si(c.start, g);
-      entry["initial_state_SI"] = std::vector<double>(si.data(), si.data() + 6);
-      document["cases"][c.name] = entry;
-    }
+// One case: its metrics (and the thrust and elevator it needed against the aircraft's limits),
+// or the error that stopped it, reported as the result of that case.
+json run_case(const Case& c, const Plant& plant, const TrackingController& controller,
+              const SimulationOptions& simulation,
+              std::vector<std::pair<std::string, CsvTable>>& tables) {
+  json entry;
+  try {
+    const SimulationResult result = simulate_closed_loop(plant, controller, c.start, simulation);
+    entry = to_json(tracking_metrics(result));
+    entry["ode_statistics"] = to_json(result.statistics);
     if (plant.actuators().limits) {
-      document["actuator_limits"] = to_json(*plant.actuators().limits);
+      entry["actuators"] = to_json(actuator_report(result, *plant.actuators().limits));
     }
-    if (document["cases"]["paper_initial_state"].contains("error")) {
-      throw SimulationError(document["cases"]["paper_initial_state"]["error"].get<std::string>());
-    }
-    // Health: every case that ran stayed below the divergence limit, every number is sane.
-    for (const auto& [name, entry] : document["cases"].items()) {
-      if (entry.contains("error")) continue;
-      check_at_most(entry["max_total_error_m"].get<double>(), simulation.max_tracking_error_m,
-                    "max total error of " + name, "m", "the simulation's divergence limit");
-    }
-    check_numbers_sane(document, "metrics.json");
-    for (const auto& [name, table] : tables) check_numbers_sane(table, name + ".csv");
+    tables.emplace_back(c.name, trajectory_table(result));
+  } catch (const SimulationError& e) {
+    entry = {{"error", e.what()}};
+  }
+  const State si = state_to_si(c.start, plant.model().g);
+  entry["initial_state_SI"] = std::vector<double>(si.data(), si.data() + 6);
+  return entry;
+}
 
-    // The folder is replaced as a whole: a failed run leaves the old set as it was.
-    for (const auto& [name, table] : tables) table.write(folder.file(name + ".csv"));
-    write_json(folder.file("metrics.json"), document);
-    folder.commit();
+// The paper's case must run; every case that ran stayed below the divergence limit; every number
+// is sane. Then the folder is replaced as a whole: a failed run leaves the old set as it was.
+void check_and_write(ResultFolder& folder, const json& document,
+                     const std::vector<std::pair<std::string, CsvTable>>& tables, double limit_m) {
+  if (document["cases"]["paper_initial_state"].contains("error")) {
+    throw SimulationError(document["cases"]["paper_initial_state"]["error"].get<std::string>());
+  }
+  for (const auto& [name, entry] : document["cases"].items()) {
+    if (entry.contains("error")) continue;
+    check_at_most(entry["max_total_error_m"].get<double>(), limit_m, "max total error of " + name,
+                  "m", "the simulation's divergence limit");
+  }
+  check_numbers_sane(document, "metrics.json");
+  for (const auto& [name, table] : tables) check_numbers_sane(table, name + ".csv");
+  for (const auto& [name, table] : tables) table.write(folder.file(name + ".csv"));
+  write_json(folder.file("metrics.json"), document);
+  folder.commit();
+}
 
-    fmt::print("fig6: feedforward + feedback (eps1 {}, beta1 {}, beta2 {}), NOE, {} s\n",
-               gains.eps1, gains.beta1, gains.beta2, simulation.duration_s);
-    for (const Case& c : cases) {
-      const nlohmann::json& entry = document["cases"][c.name];
-      if (entry.contains("error")) {
-        fmt::print("  {:<26} {}\n", c.name, entry["error"].get<std::string>());
-      } else {
-        fmt::print("  {:<26} max total error {:.4g} m (|e_x| {:.3g} m, |e_z| {:.3g} m)", c.name,
-                   entry["max_total_error_m"].get<double>(), entry["max_abs_ex_m"].get<double>(),
-                   entry["max_abs_ez_m"].get<double>());
-        if (entry.contains("actuators")) {
-          const nlohmann::json& a = entry["actuators"];
-          fmt::print("; T/W {:.3g}-{:.3g}, elevator {:.3g} deg{}",
-                     a["min_thrust_to_weight"].get<double>(),
-                     a["peak_thrust_to_weight"].get<double>(), a["peak_elevator_deg"].get<double>(),
-                     a["feasible"].get<bool>() ? "" : " (beyond the limits)");
-        }
-        fmt::print("\n");
-      }
+void print_summary(const json& document, const FeedbackGains& gains,
+                   const std::filesystem::path& out) {
+  fmt::print("fig6: feedforward + feedback (eps1 {}, beta1 {}, beta2 {}), NOE, {} s\n", gains.eps1,
+             gains.beta1, gains.beta2, document["duration_s"].get<double>());
+  for (const char* name :
+       {"paper_initial_state", "exact_initial_state", "feedback_only_same_gains"}) {
+    const json& entry = document["cases"][name];
+    if (entry.contains("error")) {
+      fmt::print("  {:<26} {}\n", name, entry["error"].get<std::string>());
+      continue;
     }
-    fmt::print("  paper (Fig 6): 0.12 m from the printed initial state\n");
-    fmt::print("  wrote {}\n", options.out.string());
-  });
+    fmt::print("  {:<26} max total error {:.4g} m (|e_x| {:.3g} m, |e_z| {:.3g} m)", name,
+               entry["max_total_error_m"].get<double>(), entry["max_abs_ex_m"].get<double>(),
+               entry["max_abs_ez_m"].get<double>());
+    if (entry.contains("actuators")) {
+      const json& a = entry["actuators"];
+      fmt::print("; T/W {:.3g}-{:.3g}, elevator {:.3g} deg{}",
+                 a["min_thrust_to_weight"].get<double>(), a["peak_thrust_to_weight"].get<double>(),
+                 a["peak_elevator_deg"].get<double>(),
+                 a["feasible"].get<bool>() ? "" : " (beyond the limits)");
+    }
+    fmt::print("\n");
+  }
+  fmt::print("  paper (Fig 6): 0.12 m from the printed initial state\n");
+  fmt::print("  wrote {}\n", out.string());
+}
+
+void run_fig6(const Fig6Options& o) {
+  ResultFolder folder(o.common.out, "fig6");  // before the work: a bad --out fails at once
+  const AircraftData aircraft = experiments::load_aircraft(o.common);
+  // The controller's and the inversion's model: the printed slips, if any.
+  ScaledModel model = scale(aircraft);
+  model.slips = parse_slips(o.slips);
+  const Plant plant(aircraft);  // the design model itself, ideal actuators: the paper's case
+  const auto command = std::make_shared<const NoeManeuver>(o.noe);
+  const NominalSystem nominal = nominal_system(model, o.noe.speed_mps);
+  FeedbackGains gains = printed_gains_with_feedforward();
+  if (o.gains_choice == "lqr") gains.k = lqr_k(nominal);
+
+  const InternalDynamics dynamics(model, command, o.noe.speed_mps);
+  BoundedSolution inversion = invert_picard(dynamics);
+  experiments::check_inversion_health(inversion, inversion.history.back().residual_41);
+  const auto feedforward = std::make_shared<const BoundedPitchReference>(std::move(inversion));
+  const auto trim_reference = std::make_shared<const ConstantPitchReference>(nominal.trim.theta);
+  SimulationOptions simulation;
+  simulation.ode.relative_tolerance = o.rtol;
+  simulation.duration_s = o.common.smoke ? 2.0 : o.noe.duration_s;
+
+  const State paper_start = paper_initial_state(o.noe.speed_mps, model.g);
+  State exact_start = paper_start;
+  const PitchReferencePoint eta_s0 = feedforward->at(0.0);
+  exact_start[state_index::theta] = eta_s0.theta;
+  exact_start[state_index::theta_dot] = eta_s0.theta_dot;
+  const Case cases[] = {{"paper_initial_state", paper_start, feedforward},
+                        {"exact_initial_state", exact_start, feedforward},
+                        {"feedback_only_same_gains", paper_start, trim_reference}};
+  json document;
+  document["model"] = to_json(model);
+  document["slips"] = to_json(model.slips);
+  document["gains"] = to_json(gains);
+  document["gains_source"] = o.gains_choice;
+  document["command"] = command->describe();
+  document["eta_s0"] = {eta_s0.theta, eta_s0.theta_dot};
+  document["duration_s"] = simulation.duration_s;
+  document["ode_relative_tolerance"] = o.rtol;
+  std::vector<std::pair<std::string, CsvTable>> tables;
+  for (const Case& c : cases) {
+    const TrackingController controller(model, command, gains, c.reference);
+    document["cases"][c.name] = run_case(c, plant, controller, simulation, tables);
+  }
+  if (plant.actuators().limits) {
+    document["actuator_limits"] = to_json(*plant.actuators().limits);
+  }
+  check_and_write(folder, document, tables, simulation.max_tracking_error_m);
+  print_summary(document, gains, o.common.out);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Fig 6 and 7: NOE manoeuvre with feedforward plus feedback control", "fig6"};
+  Fig6Options options;
+  add_options(app, options);
+  return ctol::experiments::run_experiment(argc, argv, app, [&] { run_fig6(options); });
 }

@@ -141,8 +141,7 @@ CaseResult run_case(const AircraftData& aircraft, const Plant& plant, const Equa
     e["fig6"]["theta_star_dot_0_radps"] = eta_s0.theta_dot;
     const TrackingController controller(model, command, printed_gains_with_feedforward(),
                                         feedforward);
-    State start;
-    start << 0.0, speed / g, 0.0, 0.0, 0.0227, 0.0;
+    const State start = paper_initial_state(speed, g);
     SimulationResult result;
     const json run = run_json(plant, controller, start, simulation, nominal->trim.theta, result);
     e["fig6"].update(run);
@@ -352,7 +351,7 @@ int main(int argc, char** argv) {
         state_to_si(trim_level_flight(plant.model(), 100.0).state, plant.model().g);
     document["fig2_initial_state_SI"] =
         std::vector<double>(fig2_start.data(), fig2_start.data() + 6);
-    document["fig6_initial_state_SI"] = {0.0, 130.0, 0.0, 0.0, 0.0227, 0.0};
+    document["fig6_initial_state_SI"] = {0.0, 130.0, 0.0, 0.0, kPaperInitialPitchRad, 0.0};
     document["gains"] = {{"fig2", to_json(printed_gains_feedback_only())},
                          {"fig6", to_json(printed_gains_with_feedforward())}};
     document["cases"] = cases;

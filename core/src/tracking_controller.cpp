@@ -21,6 +21,12 @@ FeedbackGains printed_gains_with_feedforward() {
   return {6.0, 8.0, 1.0, printed_k()};
 }
 
+State paper_initial_state(double speed_mps, double g) {
+  State start;
+  start << 0.0, speed_mps / g, 0.0, 0.0, kPaperInitialPitchRad, 0.0;
+  return start;
+}
+
 nlohmann::json to_json(const FeedbackGains& g) {
   return {{"k", {g.k[0], g.k[1], g.k[2], g.k[3]}},
           {"beta1", g.beta1},

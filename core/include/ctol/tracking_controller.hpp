@@ -34,6 +34,11 @@ FeedbackGains printed_gains_feedback_only();
 FeedbackGains printed_gains_with_feedforward();
 nlohmann::json to_json(const FeedbackGains& gains);
 
+// The initial state printed with Fig 6, (X, X', Z, Z', theta, theta') = (0, V, 0, 0,
+// 0.0227 rad, 0): level trim as the paper gives it, at the command's speed V, scaled by g.
+inline constexpr double kPaperInitialPitchRad = 0.0227;
+State paper_initial_state(double speed_mps, double g);
+
 // The paper's LQR weights on (e_z, e_z', theta - theta*, theta'): Q = diag(0.5, 5, 1, 1), R = 0.1.
 struct LqrWeights {
   Eigen::Matrix4d Q = Eigen::Vector4d(0.5, 5.0, 1.0, 1.0).asDiagonal();
