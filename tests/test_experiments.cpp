@@ -341,6 +341,16 @@ TEST_CASE("experiments: compare takes its limits from the plant file, options ov
   CHECK(lines(refused.stderr_text) == 1);
   CHECK(refused.stderr_text.find("field 'CL_alpha'") != std::string::npos);
   CHECK(!fs::exists(out.string() + "2"));
+  // A plant file that does not parse: one line, exit 1, nothing written.
+  const fs::path broken = scratch / "broken.json";
+  std::ofstream(broken) << "{\"mass_kg\": ";
+  const Run unparsed = run(scratch, "compare",
+                           "--smoke --plant " + broken.string() + " --out " + out.string() + "3");
+  INFO(unparsed.stderr_text);
+  CHECK(unparsed.exit_code == 1);
+  CHECK(lines(unparsed.stderr_text) == 1);
+  CHECK(unparsed.stderr_text.find("broken.json") != std::string::npos);
+  CHECK(!fs::exists(out.string() + "3"));
 }
 
 TEST_CASE("experiments: a run replaces the whole folder, so no stale file of another run stays",
