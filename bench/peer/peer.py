@@ -57,8 +57,8 @@ def transform_controls(m, s, vx, vz):
 
 
 def transform_controls_numpy(m, s, vx, vz):
-    """The same with NumPy's functions on scalars, as much researcher code is written; timed only,
-    to show what the choice of math over NumPy is worth."""
+    """The same with NumPy's functions on scalars, as much researcher code is written; timed, to
+    show what the choice of math over NumPy is worth. On arrays it is the inversion's transform."""
     xd, zd, theta, theta_dot = s[1], s[3], s[4], s[5]
     v = np.hypot(xd, zd)
     cg, sg = xd / v, zd / v
@@ -171,20 +171,9 @@ def internal_dynamics(m, speed, height, duration, theta, theta_dot, t):
     xd = np.full_like(t, speed / g)
     zd = np.where(inside, 0.5 * height * w * np.sin(w * t), 0.0) / g
     vz = np.where(inside, 0.5 * height * w * w * np.cos(w * t), 0.0) / g
-    vx = 0.0
-    v = np.hypot(xd, zd)
-    cg, sg = xd / v, zd / v
-    alpha = theta - np.arctan2(zd, xd)
-    sa, ca = np.sin(alpha), np.cos(alpha)
-    normal = (vz + 1.0) * cg - vx * sg
-    tangential = vx * cg + (vz + 1.0) * sg
-    k = m.K3 / (v * v)
-    a = k * sa * sa
-    beta = ca + 2.0 * k * normal * sa
-    c = k * normal * normal + m.a_d * v * v + tangential
-    ux = 2.0 * c / (beta + np.copysign(np.sqrt(beta * beta - 4.0 * a * c), beta))
-    lift0 = m.a_l * v * v * (1.0 + m.c * alpha) - m.K1 * cg - m.K2_over_m * v * theta_dot
-    return (normal - lift0 - (1.0 - m.K1) * ux * sa) / m.eps
+    # The transform of (13)-(14) along the whole grid at once: NumPy broadcasts it.
+    state = (None, xd, None, zd, theta, theta_dot)
+    return transform_controls_numpy(m, state, 0.0, vz)[1]
 
 
 def inversion_grid(start, end, knots_inside, step):
