@@ -58,7 +58,7 @@ std::vector<double> total_error(const SimulationResult& r) {
   std::vector<double> e;
   e.reserve(r.samples.size());
   for (const TrajectorySample& s : r.samples) {
-    e.push_back(std::hypot(error_x_m(s, r.g), error_z_m(s, r.g)));
+    e.push_back(total_error_m(s, r.g));
   }
   return e;
 }

@@ -140,7 +140,7 @@ class ErrorCurves {
     std::vector<double> column;
     for (const TrajectorySample& s : r.samples) {
       if (times_.size() < r.samples.size() && names_.size() == 1) times_.push_back(s.t);
-      column.push_back(std::hypot(error_x_m(s, r.g), error_z_m(s, r.g)));
+      column.push_back(total_error_m(s, r.g));
     }
     columns_.push_back(std::move(column));
   }
@@ -202,10 +202,7 @@ void run_methods(const Plant& plant, const std::string& actuators, const ScaledM
   }
   if (s.feedforward) {
     // What the paper's method can do at best: from (0, 0, 0, eta_s(0)), result 1.
-    State exact = s.start;
-    const PitchReferencePoint eta = s.feedforward->at(0.0);
-    exact[state_index::theta] = eta.theta;
-    exact[state_index::theta_dot] = eta.theta_dot;
+    const State exact = exact_initial_state(s.start, *s.feedforward);
     const auto controller = make_feedforward_controller(design, s.command, s.feedforward);
     const CaseRun run = run_case(plant, *controller, exact, s);
     document["methods"]["feedforward_feedback_exact_start"][s.manoeuvre.name][actuators] =

@@ -138,10 +138,8 @@ void run_fig6(const Fig6Options& o) {
   simulation.duration_s = o.common.smoke ? 2.0 : o.noe.duration_s;
 
   const State paper_start = paper_initial_state(o.noe.speed_mps, model.g);
-  State exact_start = paper_start;
+  const State exact_start = exact_initial_state(paper_start, *feedforward);
   const PitchReferencePoint eta_s0 = feedforward->at(0.0);
-  exact_start[state_index::theta] = eta_s0.theta;
-  exact_start[state_index::theta_dot] = eta_s0.theta_dot;
   const Case cases[] = {{"paper_initial_state", paper_start, feedforward},
                         {"exact_initial_state", exact_start, feedforward},
                         {"feedback_only_same_gains", paper_start, trim_reference}};

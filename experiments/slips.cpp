@@ -147,14 +147,12 @@ CaseResult run_case(const AircraftData& aircraft, const Plant& plant, const Equa
     e["fig6"].update(run);
     if (!result.failure) {
       for (const TrajectorySample& s : result.samples) {
-        out.fig6_error.emplace_back(s.t, std::hypot(error_x_m(s, g), error_z_m(s, g)));
+        out.fig6_error.emplace_back(s.t, total_error_m(s, g));
       }
     }
     // From the controller's exact initial state (0, 0, 0, eta_s(0)): what is left is the
     // imperfect cancellation alone (with the derived equations, the integrator's error).
-    State exact = start;
-    exact[state_index::theta] = eta_s0.theta;
-    exact[state_index::theta_dot] = eta_s0.theta_dot;
+    const State exact = exact_initial_state(start, *feedforward);
     SimulationResult exact_result;
     e["fig6"]["exact_start"] =
         run_json(plant, controller, exact, simulation, nominal->trim.theta, exact_result);

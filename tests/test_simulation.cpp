@@ -220,3 +220,24 @@ TEST_CASE("simulation: bad options are input errors", "[simulation]") {
   CHECK_THROWS_AS(TrackingController(plant.model(), nullptr, gains, constant_pitch(trim.theta)),
                   InputError);
 }
+
+TEST_CASE("simulation: the printed and the exact initial states of Fig 6, the total error",
+          "[simulation]") {
+  const double g = 9.80665;
+  const State printed = paper_initial_state(130.0, g);
+  CHECK(printed[state_index::x_dot] == 130.0 / g);
+  CHECK(printed[state_index::theta] == kPaperInitialPitchRad);
+  CHECK(printed[state_index::theta_dot] == 0.0);
+  // Only pitch and pitch rate move to the reference at t = 0.
+  const State exact = exact_initial_state(printed, ConstantPitchReference(0.03));
+  CHECK(exact[state_index::theta] == 0.03);
+  CHECK(exact[state_index::theta_dot] == 0.0);
+  for (int i : {state_index::x, state_index::x_dot, state_index::z, state_index::z_dot}) {
+    CHECK(exact[i] == printed[i]);
+  }
+  TrajectorySample sample;
+  sample.state = printed;
+  sample.state[state_index::x] = 3.0 / g;
+  sample.state[state_index::z] = 4.0 / g;
+  CHECK(total_error_m(sample, g) == Approx(5.0).epsilon(1e-15));
+}

@@ -136,7 +136,7 @@ TrajectorySample make_sample(const Plant& plant, const Controller& controller,
   sample.controller_state.assign(own.begin(), own.end());
 
   const double g = plant.model().g;
-  const double total = std::hypot(error_x_m(sample, g), error_z_m(sample, g));
+  const double total = total_error_m(sample, g);
   const double pitch = sample.state[state_index::theta];
   if (std::abs(pitch) > options.max_abs_pitch_rad) {
     throw SimulationError(
@@ -161,6 +161,10 @@ double error_x_m(const TrajectorySample& s, double g) {
 
 double error_z_m(const TrajectorySample& s, double g) {
   return s.state[state_index::z] * g - s.command.z;
+}
+
+double total_error_m(const TrajectorySample& s, double g) {
+  return std::hypot(error_x_m(s, g), error_z_m(s, g));
 }
 
 SimulationResult simulate_closed_loop(const Plant& plant, const Controller& controller,

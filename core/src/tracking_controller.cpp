@@ -27,6 +27,14 @@ State paper_initial_state(double speed_mps, double g) {
   return start;
 }
 
+State exact_initial_state(const State& start, const PitchReference& feedforward) {
+  const PitchReferencePoint eta_s0 = feedforward.at(0.0);
+  State exact = start;
+  exact[state_index::theta] = eta_s0.theta;
+  exact[state_index::theta_dot] = eta_s0.theta_dot;
+  return exact;
+}
+
 nlohmann::json to_json(const FeedbackGains& g) {
   return {{"k", {g.k[0], g.k[1], g.k[2], g.k[3]}},
           {"beta1", g.beta1},

@@ -22,8 +22,7 @@ int main() {
   const ctol::SimulationResult result =
       ctol::simulate_closed_loop(plant, controller, trim.state, options);
   const ctol::TrajectorySample& last = result.samples.back();
-  const double final_error_m =
-      std::hypot(ctol::error_x_m(last, result.g), ctol::error_z_m(last, result.g));
+  const double final_error_m = ctol::total_error_m(last, result.g);
   std::printf("trim theta at 130 m/s: %.6f rad; tracking error at t = %.2f s: %.3g m\n", trim.theta,
               last.t, final_error_m);
   // The default DC-8 is calibrated to trim at 0.0227 rad; from trim the loop must hold it.

@@ -72,6 +72,8 @@ SimulationResult simulate_closed_loop(const Plant& plant, const Controller& cont
 // The errors e_X = X - X_c, e_Z = Z - Z_c of a sample, in m.
 double error_x_m(const TrajectorySample& sample, double g);
 double error_z_m(const TrajectorySample& sample, double g);
+// The total error sqrt(e_X^2 + e_Z^2), in m.
+double total_error_m(const TrajectorySample& sample, double g);
 
 struct TrackingMetrics {
   double max_total_error_m = 0.0;  // max over the grid of sqrt(e_X^2 + e_Z^2)

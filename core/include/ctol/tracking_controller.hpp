@@ -38,6 +38,10 @@ nlohmann::json to_json(const FeedbackGains& gains);
 // 0.0227 rad, 0): level trim as the paper gives it, at the command's speed V, scaled by g.
 inline constexpr double kPaperInitialPitchRad = 0.0227;
 State paper_initial_state(double speed_mps, double g);
+class PitchReference;
+// `start` with the pitch and pitch rate of the bounded solution at t = 0, (0, 0, 0, eta_s(0)) in
+// error coordinates: where the paper's result 1 says tracking is exact.
+State exact_initial_state(const State& start, const PitchReference& feedforward);
 
 // The paper's LQR weights on (e_z, e_z', theta - theta*, theta'): Q = diag(0.5, 5, 1, 1), R = 0.1.
 struct LqrWeights {
