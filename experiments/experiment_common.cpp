@@ -97,9 +97,7 @@ CLI::Option* add_slips_option(CLI::App& app, std::string& list) {
           parse_slips(text);
           return {};
         } catch (const InputError& e) {
-          // CLI11 puts "--slips: " in front; the core's own "slips: " would say it twice.
-          const std::string_view message = e.what();
-          return std::string(message.starts_with("slips: ") ? message.substr(7) : message);
+          return e.what();
         }
       },
       "LIST");

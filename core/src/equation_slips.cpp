@@ -51,14 +51,14 @@ EquationSlips parse_slips(std::string_view list) {
     for (const SlipField& field : kSlips) {
       if (name != field.name) continue;
       if (slips.*field.member) {
-        throw InputError(fmt::format("slips: '{}' is given twice in '{}'", name, list));
+        throw InputError(fmt::format("slip '{}' is given twice in '{}'", name, list));
       }
       slips.*field.member = true;
       found = true;
     }
     if (!found) {
-      throw InputError(fmt::format("slips: unknown slip '{}' in '{}' (known: {}, or none)", name,
-                                   list, fmt::join(equation_slip_names(), ", ")));
+      throw InputError(fmt::format("unknown slip '{}' in '{}' (known: {}, or none)", name, list,
+                                   fmt::join(equation_slip_names(), ", ")));
     }
     start = comma + 1;
   }
