@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -34,12 +35,24 @@ class SaddleDynamics {
   // Instants where F jumps; the manoeuvre lies between the first and the last.
   virtual std::vector<double> breakpoints() const = 0;
   // F at fixed points (t_i, side_i) for pitch states that change from call to call (one Picard
-  // iterate after another): out[i] = F(theta[i], theta_dot[i], t_i, side_i).
+  // iterate after another): out[i] = F(theta[i], theta_dot[i], t_i, side_i). An evaluation may
+  // keep what it computed for the last state it saw, so one thread uses it at a time.
   class PointEvaluation {
    public:
     virtual ~PointEvaluation() = default;
-    virtual void operator()(const std::vector<double>& theta, const std::vector<double>& theta_dot,
-                            std::vector<double>& out) const = 0;
+    // theta, theta_dot and out have one entry per point.
+    virtual void evaluate(std::span<const double> theta, std::span<const double> theta_dot,
+                          std::span<double> out) = 0;
+    // The same, sizing out.
+    void operator()(const std::vector<double>& theta, const std::vector<double>& theta_dot,
+                    std::vector<double>& out);
+    std::size_t size() const { return size_; }
+
+   protected:
+    explicit PointEvaluation(std::size_t size) : size_(size) {}
+
+   private:
+    std::size_t size_;
   };
   // The default calls operator() point by point; InternalDynamics computes what depends on t
   // alone (the command and its flight path) once, here. The result refers to *this.
@@ -71,8 +84,10 @@ class InternalDynamics final : public SaddleDynamics {
                    double reference_speed_mps);
   double operator()(double theta, double theta_dot, double t, int side = +1) const override;
   std::vector<double> breakpoints() const override { return command_->breakpoints(); }
-  // Same values as operator(), bit for bit: the command, speed and flight-path angle of each
-  // point are computed once, only alpha = theta - gamma and the transform per call.
+  // Same values as operator(), bit for bit: the command, its flight path and every term of the
+  // transform that depends on t alone are computed once per point; each call pays alpha =
+  // theta - gamma, its sine and cosine (kept from the last call where alpha is unchanged) and
+  // the terms in alpha and theta'.
   std::unique_ptr<PointEvaluation> at_points(std::vector<double> t,
                                              std::vector<int> side) const override;
   const ScaledModel& model() const { return model_; }

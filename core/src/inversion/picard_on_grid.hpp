@@ -4,6 +4,9 @@
 // [t, t + Tp] with the stable mode carried over from the window before.
 #pragma once
 
+#include <memory>
+#include <vector>
+
 #include "ctol/stable_inversion.hpp"
 
 namespace ctol {
@@ -13,5 +16,25 @@ namespace ctol {
 // Errors as invert_picard.
 BoundedSolution picard_on_grid(const SaddleDynamics& dynamics, InversionGrid grid,
                                double stable_start, const InversionOptions& options);
+
+// F on both sides of every node of a grid (they differ only at the interior knots), for one
+// iterate after another: the points are prepared once (SaddleDynamics::at_points). Refers to
+// the dynamics.
+class GridSecondDerivatives {
+ public:
+  GridSecondDerivatives(const SaddleDynamics& dynamics, const InversionGrid& grid);
+  // theta_ddot_right/left of `s` from F at its theta, theta_dot (one entry per node).
+  void fill(BoundedSolution& s);
+  // Only theta_ddot_right of `s`, and the left limits at the interior knots (left_at_knots).
+  void evaluate(BoundedSolution& s);
+  // F from the left at knot_index[1], ..., knot_index[size - 2], from the last evaluate or fill.
+  const std::vector<double>& left_at_knots() const { return knot_values_; }
+
+ private:
+  std::unique_ptr<SaddleDynamics::PointEvaluation> nodes_;          // every node, from the right
+  std::unique_ptr<SaddleDynamics::PointEvaluation> left_of_knots_;  // the interior knots
+  std::vector<std::size_t> knots_;
+  std::vector<double> knot_theta_, knot_theta_dot_, knot_values_;
+};
 
 }  // namespace ctol

@@ -1,7 +1,9 @@
 #include "ctol/stable_inversion.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include <fmt/format.h>
@@ -10,7 +12,6 @@
 #include "ctol/control_transform.hpp"
 #include "ctol/errors.hpp"
 #include "ctol/normal_form.hpp"
-#include "inversion_history.hpp"
 #include "picard_on_grid.hpp"
 
 namespace ctol {
@@ -38,12 +39,20 @@ void SaddleDynamics::set_linearisation(double trim_theta, double a43, double a44
                     a43, a44),
         InversionFailure::not_saddle);
   }
+  const double root = std::sqrt(discriminant);
+  const double stable = 0.5 * (a44 - root), unstable = 0.5 * (a44 + root);
+  if (!(stable < 0.0) || !(unstable > 0.0)) {  // a43 too small against a44 for the rounding
+    throw InversionError(
+        fmt::format("stable inversion: the zero dynamics are not a saddle to double precision "
+                    "(a43 = {}, a44 = {}: eigenvalues {} and {})",
+                    a43, a44, stable, unstable),
+        InversionFailure::not_saddle);
+  }
   trim_theta_ = trim_theta;
   a43_ = a43;
   a44_ = a44;
-  const double root = std::sqrt(discriminant);
-  stable_ = 0.5 * (a44 - root);
-  unstable_ = 0.5 * (a44 + root);
+  stable_ = stable;
+  unstable_ = unstable;
 }
 
 InternalDynamics::InternalDynamics(const ScaledModel& model, std::shared_ptr<const Command> command,
@@ -95,15 +104,30 @@ double LinearSaddle::operator()(double theta, double theta_dot, double t, int si
 }
 
 // ---- F at fixed points ------------------------------------------------------------------------
+
+void SaddleDynamics::PointEvaluation::operator()(const std::vector<double>& theta,
+                                                 const std::vector<double>& theta_dot,
+                                                 std::vector<double>& out) {
+  if (theta.size() != size_ || theta_dot.size() != size_) {
+    throw InputError(fmt::format("point evaluation: {} points, given {} theta and {} theta'", size_,
+                                 theta.size(), theta_dot.size()));
+  }
+  out.resize(size_);
+  evaluate(theta, theta_dot, out);
+}
+
 namespace {
+
+double left_limit_time(double t, int side) {
+  return side < 0 ? std::nextafter(t, -std::numeric_limits<double>::infinity()) : t;
+}
 
 class PointwiseEvaluation final : public SaddleDynamics::PointEvaluation {
  public:
   PointwiseEvaluation(const SaddleDynamics& dynamics, std::vector<double> t, std::vector<int> side)
-      : dynamics_(dynamics), t_(std::move(t)), side_(std::move(side)) {}
-  void operator()(const std::vector<double>& theta, const std::vector<double>& theta_dot,
-                  std::vector<double>& out) const override {
-    out.resize(t_.size());
+      : PointEvaluation(t.size()), dynamics_(dynamics), t_(std::move(t)), side_(std::move(side)) {}
+  void evaluate(std::span<const double> theta, std::span<const double> theta_dot,
+                std::span<double> out) override {
     for (std::size_t i = 0; i < t_.size(); ++i)
       out[i] = dynamics_(theta[i], theta_dot[i], t_[i], side_[i]);
   }
@@ -114,21 +138,18 @@ class PointwiseEvaluation final : public SaddleDynamics::PointEvaluation {
   std::vector<int> side_;
 };
 
-// Along the command the state is (x_c, x_c', z_c, z_c', theta, theta'): speed and flight-path
-// angle depend on t alone, so only alpha = theta - gamma and the rest of the transform change
-// from one iterate to the next. Same operations as flight_path and transform_controls, so the
-// same values bit for bit.
-class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
+// The printed quadratic (14) (slip quadratic_14): the command and its flight path per point,
+// the whole transform per call.
+class PrintedQuadraticEvaluation final : public SaddleDynamics::PointEvaluation {
  public:
-  CommandPathEvaluation(const InternalDynamics& dynamics, std::vector<double> t,
-                        std::vector<int> side)
-      : dynamics_(dynamics), t_(std::move(t)), side_(std::move(side)) {
+  PrintedQuadraticEvaluation(const InternalDynamics& dynamics, std::vector<double> t,
+                             std::vector<int> side)
+      : PointEvaluation(t.size()), dynamics_(dynamics), t_(std::move(t)), side_(std::move(side)) {
     const ScaledModel& model = dynamics.model();
     points_.resize(t_.size());
     for (std::size_t i = 0; i < t_.size(); ++i) {
-      const double at =
-          side_[i] < 0 ? std::nextafter(t_[i], -std::numeric_limits<double>::infinity()) : t_[i];
-      const CommandPoint c = scaled(dynamics.command().at(at), model.g);
+      const CommandPoint c =
+          scaled(dynamics.command().at(left_limit_time(t_[i], side_[i])), model.g);
       State s;
       s << c.x, c.x_dot, c.z, c.z_dot, 0.0, 0.0;
       Point& p = points_[i];
@@ -137,15 +158,14 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
         p.path = flight_path(s);
         p.valid = true;
       } catch (const TransformError&) {
-        p.valid = false;  // operator() below reports it, with the time
+        p.valid = false;  // evaluate() reports it, with the time
       }
     }
   }
 
-  void operator()(const std::vector<double>& theta, const std::vector<double>& theta_dot,
-                  std::vector<double>& out) const override {
+  void evaluate(std::span<const double> theta, std::span<const double> theta_dot,
+                std::span<double> out) override {
     const ScaledModel& model = dynamics_.model();
-    out.resize(t_.size());
     for (std::size_t i = 0; i < t_.size(); ++i) {
       const Point& point = points_[i];
       if (point.valid) {
@@ -176,6 +196,152 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
   std::vector<Point> points_;
 };
 
+// Along the command the state is (x_c, x_c', z_c, z_c', theta, theta'): speed and flight-path
+// angle depend on t alone, and so do N, T, k = K3/v^2 and the constant C of the quadratic (14)
+// and the speed terms of the lift (9). Each term below is the expression of thrust_quadratic,
+// physical_thrust_root, lift_without_controls and transform_controls (control_transform.hpp,
+// dynamics.hpp) with its operands in the same order, so every rounding is the same and the
+// values are those of InternalDynamics::operator() bit for bit (the tests compare them).
+class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
+ public:
+  CommandPathEvaluation(const InternalDynamics& dynamics, std::vector<double> t,
+                        std::vector<int> side)
+      : PointEvaluation(t.size()), dynamics_(dynamics), t_(std::move(t)), side_(std::move(side)) {
+    for (std::vector<double>* v : {&gamma_, &k_, &two_k_normal_, &C_, &two_C_, &normal_,
+                                   &lift_speed_, &lift_gamma_, &lift_rate_})
+      v->reserve(size());
+    sin_.resize(size());
+    cos_.resize(size());
+    FlightPath path;  // of the point before: level flight repeats it node after node
+    double x_dot = std::numeric_limits<double>::quiet_NaN(), z_dot = x_dot;
+    for (std::size_t i = 0; i < size(); ++i) {
+      const CommandPoint c =
+          scaled(dynamics.command().at(left_limit_time(t_[i], side_[i])), dynamics.model().g);
+      if (!same_bits(c.x_dot, x_dot) || !same_bits(c.z_dot, z_dot)) {
+        x_dot = c.x_dot;
+        z_dot = c.z_dot;
+        path = speed_and_path_angle(x_dot, z_dot);
+      }
+      add_point(path, {c.x_ddot, c.z_ddot});
+    }
+  }
+
+  void evaluate(std::span<const double> theta, std::span<const double> theta_dot,
+                std::span<double> out) override {
+    // The calls first, in a loop of their own, so that the arithmetic after them keeps its
+    // operands in registers.
+    const double* gamma = gamma_.data();
+    double *sine = sin_.data(), *cosine = cos_.data();
+    for (std::size_t i = 0; i < size(); ++i) {
+      const double alpha = theta[i] - gamma[i];
+      sine[i] = std::sin(alpha);
+      cosine[i] = std::cos(alpha);
+    }
+    if (dynamics_.model().slips.any()) {
+      controls<false>(theta, theta_dot, out);
+    } else {
+      controls<true>(theta, theta_dot, out);
+    }
+  }
+
+ private:
+  // u_m at every point from sin_ and cos_; Derived: the model without slips. The model's
+  // constants and the arrays are read into locals once: the stores to `out` could otherwise
+  // alias them and make the compiler load them again at every point.
+  template <bool Derived>
+  void controls(std::span<const double> theta, std::span<const double> theta_dot,
+                std::span<double> out) const {
+    const ScaledModel& m = dynamics_.model();
+    const double c = m.c, one_minus_K1 = 1.0 - m.K1, one_plus_K1 = 1.0 + m.K1, eps = m.eps;
+    const bool k2_13 = m.slips.k2_13, thrust_13 = m.slips.thrust_13;
+    const double *gamma = gamma_.data(), *sine = sin_.data(), *cosine = cos_.data();
+    const double *k = k_.data(), *two_k_normal = two_k_normal_.data(), *C = C_.data();
+    const double *two_C = two_C_.data(), *normal = normal_.data();
+    const double *lift_speed = lift_speed_.data(), *lift_gamma = lift_gamma_.data();
+    const double* lift_rate = lift_rate_.data();
+    for (std::size_t i = 0; i < size(); ++i) {
+      const double alpha = theta[i] - gamma[i];
+      const double sin_alpha = sine[i], cos_alpha = cosine[i];
+      // thrust_quadratic and physical_thrust_root
+      const double a = k[i] * sin_alpha * sin_alpha;
+      const double beta = cos_alpha + two_k_normal[i] * sin_alpha;
+      const double discriminant = beta * beta - 4.0 * a * C[i];
+      if (!(discriminant >= 0.0)) [[unlikely]] {
+        out[i] = full_evaluation(i, theta, theta_dot);
+        continue;
+      }
+      const double denominator = beta + std::copysign(std::sqrt(discriminant), beta);
+      if (denominator == 0.0) [[unlikely]] {
+        out[i] = full_evaluation(i, theta, theta_dot);
+        continue;
+      }
+      const double u_x = two_C[i] / denominator;
+      // lift_without_controls and transform_controls
+      if constexpr (Derived) {
+        const double lift =
+            lift_speed[i] * (1.0 + c * alpha) - lift_gamma[i] - lift_rate[i] * theta_dot[i];
+        out[i] = (normal[i] - lift - one_minus_K1 * u_x * sin_alpha) / eps;
+      } else {
+        const double rate = k2_13 ? 0.0 : theta_dot[i];
+        const double lift = lift_speed[i] * (1.0 + c * alpha) - lift_gamma[i] - lift_rate[i] * rate;
+        const double thrust_term =
+            thrust_13 ? one_plus_K1 * u_x * sin_alpha : -(one_minus_K1 * u_x * sin_alpha);
+        out[i] = (normal[i] - lift + thrust_term) / eps;
+      }
+    }
+  }
+
+  // Where the transform has no solution: the full evaluation throws the InversionError with the
+  // state and the reason.
+  [[gnu::noinline]] double full_evaluation(std::size_t i, std::span<const double> theta,
+                                           std::span<const double> theta_dot) const {
+    return dynamics_(theta[i], theta_dot[i], t_[i], side_[i]);
+  }
+
+  // flight_path_of without alpha (it changes with the iterate).
+  static FlightPath speed_and_path_angle(double x_dot, double z_dot) {
+    FlightPath p;
+    p.v = std::hypot(x_dot, z_dot);
+    p.cos_gamma = x_dot / p.v;
+    p.sin_gamma = z_dot / p.v;
+    p.gamma = std::atan2(z_dot, x_dot);
+    return p;
+  }
+
+  static bool same_bits(double a, double b) {
+    return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+  }
+
+  void add_point(const FlightPath& path, const Demand& d) {
+    const ScaledModel& m = dynamics_.model();
+    const double normal = (d.v_z + 1.0) * path.cos_gamma - d.v_x * path.sin_gamma;
+    const double tangential = d.v_x * path.cos_gamma + (d.v_z + 1.0) * path.sin_gamma;
+    const double v2 = path.v * path.v;
+    const double k = m.K3 / v2;
+    const double C = k * normal * normal + m.a_d * v2 + tangential;
+    const bool valid = path.v > 0.0 && std::isfinite(path.v);  // as flight_path checks it
+    gamma_.push_back(path.gamma);
+    k_.push_back(k);
+    two_k_normal_.push_back(2.0 * k * normal);
+    // No flight path: C = NaN fails the discriminant's test, and the full evaluation reports it.
+    C_.push_back(valid ? C : std::numeric_limits<double>::quiet_NaN());
+    two_C_.push_back(2.0 * C);
+    normal_.push_back(normal);
+    lift_speed_.push_back(m.a_l * path.v * path.v);
+    lift_gamma_.push_back(m.K1 * path.cos_gamma);
+    lift_rate_.push_back(m.K2_over_m * path.v);
+  }
+
+  const InternalDynamics& dynamics_;
+  std::vector<double> t_;
+  std::vector<int> side_;
+  // Per point: gamma, K3/v^2, 2 k N, C = k N^2 + a_d v^2 + T, 2 C, N, a_l v^2, K1 cos(gamma),
+  // (K2/m) v.
+  std::vector<double> gamma_, k_, two_k_normal_, C_, two_C_, normal_, lift_speed_, lift_gamma_,
+      lift_rate_;
+  std::vector<double> sin_, cos_;  // of alpha, for the call in progress
+};
+
 }  // namespace
 
 std::unique_ptr<SaddleDynamics::PointEvaluation> SaddleDynamics::at_points(
@@ -185,6 +351,9 @@ std::unique_ptr<SaddleDynamics::PointEvaluation> SaddleDynamics::at_points(
 
 std::unique_ptr<SaddleDynamics::PointEvaluation> InternalDynamics::at_points(
     std::vector<double> t, std::vector<int> side) const {
+  if (model_.slips.quadratic_14) {
+    return std::make_unique<PrintedQuadraticEvaluation>(*this, std::move(t), std::move(side));
+  }
   return std::make_unique<CommandPathEvaluation>(*this, std::move(t), std::move(side));
 }
 
@@ -242,251 +411,37 @@ InversionGrid inversion_grid_for(const SaddleDynamics& d, double step_s,
   return make_inversion_grid(first - horizon.before_s, last + horizon.after_s, breakpoints, step_s);
 }
 
-namespace {
-
-// F on both sides of every node of a grid (they differ only at the interior knots), for one
-// iterate after another: the points are prepared once (SaddleDynamics::at_points).
-class GridSecondDerivatives {
- public:
-  GridSecondDerivatives(const SaddleDynamics& d, const InversionGrid& grid)
-      : nodes_(grid.t.size()) {
-    std::vector<double> t = grid.t;
-    std::vector<int> side(nodes_, +1);
-    for (std::size_t k = 1; k + 1 < grid.knot_index.size(); ++k) {
-      knots_.push_back(grid.knot_index[k]);
-      t.push_back(grid.t[grid.knot_index[k]]);
-      side.push_back(-1);
-    }
-    evaluation_ = d.at_points(std::move(t), std::move(side));
+GridSecondDerivatives::GridSecondDerivatives(const SaddleDynamics& d, const InversionGrid& grid)
+    : nodes_(d.at_points(grid.t, std::vector<int>(grid.t.size(), +1))) {
+  std::vector<double> t;
+  for (std::size_t k = 1; k + 1 < grid.knot_index.size(); ++k) {
+    knots_.push_back(grid.knot_index[k]);
+    t.push_back(grid.t[grid.knot_index[k]]);
   }
+  left_of_knots_ = d.at_points(std::move(t), std::vector<int>(knots_.size(), -1));
+  knot_theta_.resize(knots_.size());
+  knot_theta_dot_.resize(knots_.size());
+  knot_values_.resize(knots_.size());
+}
 
-  // theta_ddot_right/left of `s` from F at its theta, theta_dot.
-  void fill(BoundedSolution& s) {
-    theta_.assign(s.theta.begin(), s.theta.end());
-    theta_dot_.assign(s.theta_dot.begin(), s.theta_dot.end());
-    for (const std::size_t i : knots_) {
-      theta_.push_back(s.theta[i]);
-      theta_dot_.push_back(s.theta_dot[i]);
-    }
-    (*evaluation_)(theta_, theta_dot_, values_);
-    s.theta_ddot_right.assign(values_.begin(), values_.begin() + static_cast<long>(nodes_));
-    s.theta_ddot_left = s.theta_ddot_right;
-    for (std::size_t k = 0; k < knots_.size(); ++k)
-      s.theta_ddot_left[knots_[k]] = values_[nodes_ + k];
+void GridSecondDerivatives::evaluate(BoundedSolution& s) {
+  s.theta_ddot_right.resize(s.theta.size());
+  nodes_->evaluate(s.theta, s.theta_dot, s.theta_ddot_right);
+  for (std::size_t k = 0; k < knots_.size(); ++k) {
+    knot_theta_[k] = s.theta[knots_[k]];
+    knot_theta_dot_[k] = s.theta_dot[knots_[k]];
   }
+  left_of_knots_->evaluate(knot_theta_, knot_theta_dot_, knot_values_);
+}
 
- private:
-  std::size_t nodes_;
-  std::vector<std::size_t> knots_;  // interior knots, where the left limit is evaluated too
-  std::unique_ptr<SaddleDynamics::PointEvaluation> evaluation_;
-  std::vector<double> theta_, theta_dot_, values_;
-};
-
-}  // namespace
+void GridSecondDerivatives::fill(BoundedSolution& s) {
+  evaluate(s);
+  s.theta_ddot_left = s.theta_ddot_right;
+  for (std::size_t k = 0; k < knots_.size(); ++k) s.theta_ddot_left[knots_[k]] = knot_values_[k];
+}
 
 void fill_second_derivatives(const SaddleDynamics& d, BoundedSolution& s) {
   GridSecondDerivatives(d, s.grid).fill(s);
-}
-
-// ---- the noncausal Picard iteration ------------------------------------------------------------
-namespace {
-
-double residual_on_grid(const SaddleDynamics& d, const InversionGrid& grid,
-                        const std::vector<double>& theta, const std::vector<double>& theta_dot);
-
-// Weights of  int_0^h exp(mu (h - s)) p(s) ds  (forward) where p interpolates the values at the
-// stencil nodes 0, h, ..., (p-1) h and the interval is [j h, (j+1) h]; computed with 8-point
-// Gauss-Legendre, exact to rounding for these smooth integrands.
-std::vector<double> exponential_weights(double mu, double h, int points, int j) {
-  static constexpr double x[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
-                                  -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
-                                  0.7966664774136267,  0.9602898564975363};
-  static constexpr double w[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
-                                  0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
-                                  0.2223810344533745, 0.1012285362903763};
-  std::vector<double> weights(static_cast<std::size_t>(points), 0.0);
-  for (int q = 0; q < 8; ++q) {
-    const double s = 0.5 * h * (x[q] + 1.0);  // position inside the interval
-    const double kernel = std::exp(mu * (h - s)) * 0.5 * h * w[q];
-    const double position = static_cast<double>(j) + s / h;  // in stencil node units
-    for (int i = 0; i < points; ++i) {
-      double basis = 1.0;
-      for (int m = 0; m < points; ++m) {
-        if (m != i) basis *= (position - m) / static_cast<double>(i - m);
-      }
-      weights[static_cast<std::size_t>(i)] += kernel * basis;
-    }
-  }
-  return weights;
-}
-
-// sum_i weight[i] stencil[i], in this order; unrolled for the default 6-point stencil.
-template <int P>
-double stencil_sum(const double* weight, const double* stencil) {
-  double sum = 0.0;
-  for (int i = 0; i < P; ++i) sum += weight[i] * stencil[i];
-  return sum;
-}
-double stencil_sum(const double* weight, const double* stencil, int points) {
-  double sum = 0.0;
-  for (int i = 0; i < points; ++i) sum += weight[i] * stencil[i];
-  return sum;
-}
-
-// Scalar mode w' = mu w + rho(t) on one segment of a uniform grid (nodes first..last), with the
-// value at the entry node given: forward if mu < 0 (entry = first), backward if mu > 0.
-void propagate_mode(double mu, const std::vector<double>& t, const std::vector<double>& rho,
-                    std::size_t first, std::size_t last, int points, std::vector<double>& w) {
-  const std::size_t n = last - first;  // intervals
-  const double h = (t[last] - t[first]) / static_cast<double>(n);
-  const int p = std::min<int>(points, static_cast<int>(n) + 1);
-  // Backward integration of w' = mu w + rho is forward integration of u' = -mu u - rho(T - s).
-  const bool forward = mu < 0.0;
-  const double rate = forward ? mu : -mu;
-  const double decay = std::exp(rate * h);
-  std::vector<std::vector<double>> weights;
-  for (int j = 0; j < p - 1; ++j) weights.push_back(exponential_weights(rate, h, p, j));
-  // The segment's remainder in the direction of integration, so the stencils are contiguous.
-  std::vector<double> r(n + 1);
-  for (std::size_t k = 0; k <= n; ++k) r[k] = rho[forward ? first + k : last - k];
-  const double sign = forward ? 1.0 : -1.0;
-  double value = forward ? w[first] : w[last];  // the entry node
-  for (std::size_t k = 0; k < n; ++k) {
-    // The stencil: p consecutive nodes around the interval [k, k+1], kept inside the segment.
-    const long start =
-        std::clamp<long>(static_cast<long>(k) - (p / 2 - 1), 0, static_cast<long>(n) - (p - 1));
-    const std::vector<double>& weight =
-        weights[static_cast<std::size_t>(static_cast<long>(k) - start)];
-    const double* stencil = r.data() + start;
-    const double integral =
-        p == 6 ? stencil_sum<6>(weight.data(), stencil) : stencil_sum(weight.data(), stencil, p);
-    value = decay * value + sign * integral;
-    w[forward ? first + k + 1 : last - k - 1] = value;
-  }
-}
-
-// The modal split of y = (theta~, theta~'): y = V w, V = [[1, 1], [ls, lu]], V^-1 (0, r) =
-// (-r, r) / (lu - ls).
-struct ModalSplit {
-  double ls, lu, a43, a44, theta0, inverse_gap;
-  explicit ModalSplit(const SaddleDynamics& d)
-      : ls(d.stable_eigenvalue()),
-        lu(d.unstable_eigenvalue()),
-        a43(d.a43()),
-        a44(d.a44()),
-        theta0(d.trim_theta()),
-        inverse_gap(1.0 / (lu - ls)) {}
-};
-
-struct PicardWork {
-  explicit PicardWork(std::size_t n) : rho(n), w_s(n), w_u(n) {}
-  std::vector<double> rho, w_s, w_u;
-};
-
-void check_picard_options(const InversionOptions& options) {
-  if (!(options.tolerance_rad > 0.0) || options.max_iterations < 1 || options.stencil_points < 2 ||
-      options.stencil_points > 10) {
-    throw InputError(
-        "stable inversion: bad options (tolerance > 0, iterations >= 1, 2 <= "
-        "stencil points <= 10)");
-  }
-}
-
-// rho = scale * r on the segment [a, b], r = F - a43 theta~ - a44 theta~' the nonlinear
-// remainder of the iterate, with F one-sided at the knots: from the right at a, the left at b.
-void remainder_on_segment(const ModalSplit& m, const BoundedSolution& s, std::size_t a,
-                          std::size_t b, double scale, std::vector<double>& rho) {
-  for (std::size_t i = a; i <= b; ++i) {
-    const double F = i == b ? s.theta_ddot_left[i] : s.theta_ddot_right[i];
-    const double r = F - m.a43 * (s.theta[i] - m.theta0) - m.a44 * s.theta_dot[i];
-    rho[i] = scale * r;
-  }
-}
-
-// The noncausal kernel: the stable mode forward from the start, the unstable mode backward from
-// the end, segment by segment, each driven by its share of the remainder.
-// The stable mode enters at `stable_start` (0 on the whole-line horizon, where the start is
-// trim to the truncation tolerance), the unstable mode leaves the end at 0.
-void propagate_modes(const ModalSplit& m, const BoundedSolution& s, int stencil_points,
-                     double stable_start, PicardWork& work) {
-  const std::vector<std::size_t>& knots = s.grid.knot_index;
-  std::fill(work.w_s.begin(), work.w_s.end(), 0.0);
-  std::fill(work.w_u.begin(), work.w_u.end(), 0.0);
-  work.w_s.front() = stable_start;
-  for (std::size_t k = 0; k + 1 < knots.size(); ++k) {
-    remainder_on_segment(m, s, knots[k], knots[k + 1], -m.inverse_gap, work.rho);
-    propagate_mode(m.ls, s.grid.t, work.rho, knots[k], knots[k + 1], stencil_points, work.w_s);
-  }
-  for (std::size_t k = knots.size() - 1; k > 0; --k) {
-    remainder_on_segment(m, s, knots[k - 1], knots[k], m.inverse_gap, work.rho);
-    propagate_mode(m.lu, s.grid.t, work.rho, knots[k - 1], knots[k], stencil_points, work.w_u);
-  }
-}
-
-// The next iterate theta = theta0 + w_s + w_u, theta' = ls w_s + lu w_u; returns max |change|.
-double apply_update(const ModalSplit& m, const PicardWork& work, BoundedSolution& s) {
-  double update = 0.0;
-  for (std::size_t i = 0; i < s.theta.size(); ++i) {
-    const double new_theta = m.theta0 + work.w_s[i] + work.w_u[i];
-    update = std::max(update, std::abs(new_theta - s.theta[i]));
-    s.theta[i] = new_theta;
-    s.theta_dot[i] = m.ls * work.w_s[i] + m.lu * work.w_u[i];
-  }
-  return update;
-}
-
-}  // namespace
-
-BoundedSolution invert_picard(const SaddleDynamics& d, const InversionOptions& options) {
-  check_picard_options(options);
-  return picard_on_grid(d, inversion_grid_for(d, options.step_s, options.truncation_tolerance), 0.0,
-                        options);
-}
-
-BoundedSolution picard_on_grid(const SaddleDynamics& d, InversionGrid grid, double stable_start,
-                               const InversionOptions& options) {
-  check_picard_options(options);
-  BoundedSolution solution;
-  solution.method = "picard";
-  solution.trim_theta = d.trim_theta();
-  solution.grid = std::move(grid);
-  const std::size_t n = solution.grid.t.size();
-  const ModalSplit split(d);
-  solution.theta.assign(n, split.theta0);
-  solution.theta_dot.assign(n, 0.0);
-  GridSecondDerivatives second_derivatives(d, solution.grid);
-  PicardWork work(n);
-  for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
-    second_derivatives.fill(solution);  // F of this iterate, both sides of each knot
-    propagate_modes(split, solution, options.stencil_points, stable_start, work);
-    const double update = apply_update(split, work, solution);
-    if (!std::isfinite(update)) {
-      throw InversionError(
-          fmt::format("stable inversion: Picard iterate {} is not finite", iteration),
-          InversionFailure::not_finite, updates_of(solution.history));
-    }
-    // The residual of (41) of this iterate, measured from its grid values alone.
-    solution.history.push_back(
-        {iteration, update,
-         options.compute_residual
-             ? residual_on_grid(d, solution.grid, solution.theta, solution.theta_dot)
-             : 0.0});
-    if (update < options.tolerance_rad) break;
-    const bool growing = solution.history.size() >= 4 &&
-                         update > solution.history[solution.history.size() - 4].update_rad;
-    if (iteration == options.max_iterations || growing) {
-      throw InversionError(
-          fmt::format(
-              "stable inversion: Picard iteration {} after {} iterations (update {:.3g} rad > "
-              "tolerance {:.3g}); updates:{}",
-              growing ? "diverges" : "does not converge", iteration, update, options.tolerance_rad,
-              format_update_history(solution.history)),
-          growing ? InversionFailure::growing : InversionFailure::out_of_iterations,
-          updates_of(solution.history));
-    }
-  }
-  second_derivatives.fill(solution);  // theta'' of the result
-  return solution;
 }
 
 // ---- independent residual ----------------------------------------------------------------------
