@@ -61,7 +61,7 @@ double stencil_sum(const double* weight, const double* stencil, long stride, int
 class ModeKernel {
  public:
   ModeKernel(double mu, const InversionGrid& grid, int stencil_points)
-      : forward_(mu < 0.0), sign_(forward_ ? 1.0 : -1.0), decay_(grid.t.size() - 1) {
+      : forward_(mu < 0.0), sign_(forward_ ? 1.0 : -1.0) {
     const double rate = forward_ ? mu : -mu;
     const std::vector<double>& t = grid.t;
     const std::vector<std::size_t>& knots = grid.knot_index;
@@ -75,14 +75,17 @@ class ModeKernel {
         const std::vector<double> w = exponential_weights(rate, h, s.points, j);
         s.weights.insert(s.weights.end(), w.begin(), w.end());
       }
-      std::fill_n(decay_.begin() + static_cast<long>(s.first), s.intervals, std::exp(rate * h));
+      s.decay = std::exp(rate * h);
       segments_.push_back(std::move(s));
     }
   }
 
   bool forward() const { return forward_; }
-  // exp(-|mu| h) of the interval [i, i+1].
-  const std::vector<double>& decay() const { return decay_; }
+  std::size_t segments() const { return segments_.size(); }
+  // Segment k: its first node, its number of intervals and exp(-|mu| h) on it.
+  std::size_t first(std::size_t k) const { return segments_[k].first; }
+  long intervals(std::size_t k) const { return segments_[k].intervals; }
+  double decay(std::size_t k) const { return segments_[k].decay; }
 
   // sign * integral of each interval [i, i+1] of segment k into integral[i], from rho at the
   // segment's nodes (rho[m] at node first + m).
@@ -106,7 +109,8 @@ class ModeKernel {
   struct Segment {
     std::size_t first = 0;  // the node at the segment's start
     long intervals = 0;
-    int points = 0;               // of the stencil
+    int points = 0;  // of the stencil
+    double decay = 0.0;
     std::vector<double> weights;  // points - 1 sets of `points`: interval j of the stencil
   };
 
@@ -144,7 +148,6 @@ class ModeKernel {
   bool forward_;
   double sign_;
   std::vector<Segment> segments_;
-  std::vector<double> decay_;
 };
 
 // The modal split of y = (theta~, theta~'): y = V w, V = [[1, 1], [ls, lu]], V^-1 (0, r) =
@@ -203,14 +206,20 @@ class NoncausalKernel {
   }
 
   // The next iterate theta = theta0 + w_s + w_u, theta' = ls w_s + lu w_u; returns max |change|.
-  double apply_update(BoundedSolution& s) const {
-    const ModalSplit& m = split_;
+  // Not inlined: the caller passes the result to fmt by reference, and the stores to theta
+  // could then alias it, which keeps the running maximum in memory.
+  [[gnu::noinline]] double apply_update(BoundedSolution& s) const {
+    const double theta0 = split_.theta0, ls = split_.ls, lu = split_.lu;
+    const double *w_s = w_s_.data(), *w_u = w_u_.data();
+    double* theta = s.theta.data();
+    double* theta_dot = s.theta_dot.data();
     double update = 0.0;
     for (std::size_t i = 0; i < s.theta.size(); ++i) {
-      const double new_theta = m.theta0 + w_s_[i] + w_u_[i];
-      update = std::max(update, std::abs(new_theta - s.theta[i]));
-      s.theta[i] = new_theta;
-      s.theta_dot[i] = m.ls * w_s_[i] + m.lu * w_u_[i];
+      const double new_theta = theta0 + w_s[i] + w_u[i];
+      const double change = std::abs(new_theta - theta[i]);
+      if (update < change) update = change;  // std::max, kept in a register
+      theta[i] = new_theta;
+      theta_dot[i] = ls * w_s[i] + lu * w_u[i];
     }
     return update;
   }
@@ -220,38 +229,50 @@ class NoncausalKernel {
   // nonlinear remainder of the iterate, with F one-sided at the knots: from the right at a, the
   // left at b (F_b).
   void remainder_on_segment(const BoundedSolution& s, std::size_t a, std::size_t b, double F_b) {
-    const ModalSplit& m = split_;
-    const double scale_s = -m.inverse_gap, scale_u = m.inverse_gap;
+    const double a43 = split_.a43, a44 = split_.a44, theta0 = split_.theta0;
+    const double scale_s = -split_.inverse_gap, scale_u = split_.inverse_gap;
     const double* F = s.theta_ddot_right.data();
     const double* theta = s.theta.data();
     const double* theta_dot = s.theta_dot.data();
     double* rho_s = rho_s_.data();
     double* rho_u = rho_u_.data();
     for (std::size_t i = a; i < b; ++i) {
-      const double r = F[i] - m.a43 * (theta[i] - m.theta0) - m.a44 * theta_dot[i];
+      const double r = F[i] - a43 * (theta[i] - theta0) - a44 * theta_dot[i];
       rho_s[i - a] = scale_s * r;
       rho_u[i - a] = scale_u * r;
     }
-    const double r = F_b - m.a43 * (theta[b] - m.theta0) - m.a44 * theta_dot[b];
+    const double r = F_b - a43 * (theta[b] - theta0) - a44 * theta_dot[b];
     rho_s[b - a] = scale_s * r;
     rho_u[b - a] = scale_u * r;
   }
 
-  // Two independent chains, one forward and one backward, advanced in one loop so that the
-  // processor overlaps their latencies.
+  // Two independent chains, the stable mode forward over the intervals i = 0, 1, ... and the
+  // unstable mode backward over j = n - 2, n - 3, ..., advanced in one loop so that the
+  // processor overlaps their latencies; in runs where neither leaves its segment (its decay).
   void recurrences(double stable_start) {
-    const std::size_t n = w_s_.size();
-    const double* decay_s = stable_.decay().data();
-    const double* decay_u = unstable_.decay().data();
+    const long n = static_cast<long>(w_s_.size());
     double value_s = stable_start, value_u = 0.0;
     w_s_[0] = value_s;
-    w_u_[n - 1] = value_u;
-    for (std::size_t i = 0; i + 1 < n; ++i) {
-      value_s = decay_s[i] * value_s + integral_s_[i];
-      w_s_[i + 1] = value_s;
-      const std::size_t j = n - 2 - i;
-      value_u = decay_u[j] * value_u + integral_u_[j];
-      w_u_[j] = value_u;
+    w_u_[static_cast<std::size_t>(n - 1)] = value_u;
+    double* w_s = w_s_.data();
+    double* w_u = w_u_.data();
+    const double* integral_s = integral_s_.data();
+    const double* integral_u = integral_u_.data();
+    std::size_t ks = 0, ku = unstable_.segments() - 1;
+    for (long i = 0; i + 1 < n;) {
+      const long end_s = static_cast<long>(stable_.first(ks)) + stable_.intervals(ks);
+      const long begin_u = static_cast<long>(unstable_.first(ku));
+      const long run = std::min(end_s - i, (n - 2 - i) - begin_u + 1);
+      const double decay_s = stable_.decay(ks), decay_u = unstable_.decay(ku);
+      for (const long stop = i + run; i < stop; ++i) {
+        value_s = decay_s * value_s + integral_s[i];
+        w_s[i + 1] = value_s;
+        const long j = n - 2 - i;
+        value_u = decay_u * value_u + integral_u[j];
+        w_u[j] = value_u;
+      }
+      if (i == end_s) ++ks;
+      if (n - 2 - i < begin_u && ku > 0) --ku;
     }
   }
 

@@ -1,6 +1,7 @@
 #include "ctol/stable_inversion.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -8,6 +9,10 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "ctol/control_transform.hpp"
 #include "ctol/errors.hpp"
@@ -207,83 +212,116 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
   CommandPathEvaluation(const InternalDynamics& dynamics, std::vector<double> t,
                         std::vector<int> side)
       : PointEvaluation(t.size()), dynamics_(dynamics), t_(std::move(t)), side_(std::move(side)) {
-    for (std::vector<double>* v : {&gamma_, &k_, &two_k_normal_, &C_, &two_C_, &normal_,
-                                   &lift_speed_, &lift_gamma_, &lift_rate_})
+    for (std::vector<double>* v : {&gamma_, &v_, &k_, &normal_, &C_, &lift_gamma_})
       v->reserve(size());
-    sin_.resize(size());
-    cos_.resize(size());
+    const double g = dynamics.model().g;
     FlightPath path;  // of the point before: level flight repeats it node after node
     double x_dot = std::numeric_limits<double>::quiet_NaN(), z_dot = x_dot;
     for (std::size_t i = 0; i < size(); ++i) {
-      const CommandPoint c =
-          scaled(dynamics.command().at(left_limit_time(t_[i], side_[i])), dynamics.model().g);
-      if (!same_bits(c.x_dot, x_dot) || !same_bits(c.z_dot, z_dot)) {
-        x_dot = c.x_dot;
-        z_dot = c.z_dot;
+      // scaled() of the four rates the transform uses.
+      const CommandPoint c = dynamics.command().at(left_limit_time(t_[i], side_[i]));
+      if (!same_bits(c.x_dot / g, x_dot) || !same_bits(c.z_dot / g, z_dot)) {
+        x_dot = c.x_dot / g;
+        z_dot = c.z_dot / g;
         path = speed_and_path_angle(x_dot, z_dot);
       }
-      add_point(path, {c.x_ddot, c.z_ddot});
+      add_point(path, {c.x_ddot / g, c.z_ddot / g});
     }
   }
 
   void evaluate(std::span<const double> theta, std::span<const double> theta_dot,
                 std::span<double> out) override {
-    // The calls first, in a loop of their own, so that the arithmetic after them keeps its
-    // operands in registers.
-    const double* gamma = gamma_.data();
-    double *sine = sin_.data(), *cosine = cos_.data();
-    for (std::size_t i = 0; i < size(); ++i) {
-      const double alpha = theta[i] - gamma[i];
-      sine[i] = std::sin(alpha);
-      cosine[i] = std::cos(alpha);
-    }
-    if (dynamics_.model().slips.any()) {
-      controls<false>(theta, theta_dot, out);
-    } else {
-      controls<true>(theta, theta_dot, out);
+    const bool derived = !dynamics_.model().slips.any();
+    for (std::size_t begin = 0; begin < size(); begin += Block::size) {
+      const std::size_t end = std::min(size(), begin + Block::size);
+      for (std::size_t i = begin; i < end; ++i) {  // the calls, in a loop of their own
+        const double alpha = theta[i] - gamma_[i];
+        block_.sine[i - begin] = std::sin(alpha);
+        block_.cosine[i - begin] = std::cos(alpha);
+      }
+      const bool solvable = quadratic(begin, end);
+      if (derived) {
+        controls<true>(begin, end, theta, theta_dot, out);
+      } else {
+        controls<false>(begin, end, theta, theta_dot, out);
+      }
+      if (!solvable) {
+        // A point where the transform has no solution: the full evaluation throws the
+        // InversionError with the state and the reason.
+        for (std::size_t i = begin; i < end; ++i) {
+          if (!block_.solvable(i - begin)) out[i] = full_evaluation(i, theta, theta_dot);
+        }
+      }
     }
   }
 
  private:
-  // u_m at every point from sin_ and cos_; Derived: the model without slips. The model's
-  // constants and the arrays are read into locals once: the stores to `out` could otherwise
-  // alias them and make the compiler load them again at every point.
+  // The quantities of the points [begin, end) of one pass, in loops without calls or branches
+  // (which the compiler may run on several points at once, each with the same operations).
+  struct Block {
+    static constexpr std::size_t size = 256;
+    std::array<double, size> sine, cosine, beta, discriminant, root;
+    bool solvable(std::size_t j) const {
+      return discriminant[j] >= 0.0 && beta[j] + std::copysign(root[j], beta[j]) != 0.0;
+    }
+  };
+
+  // thrust_quadratic and the root of physical_thrust_root at [begin, end); false if the
+  // quadratic has no real root at some point (its discriminant is negative) or is degenerate.
+  bool quadratic(std::size_t begin, std::size_t end) {
+    const double *k = k_.data(), *normal = normal_.data(), *C = C_.data();
+    Block& b = block_;
+    const std::size_t n = end - begin;
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t i = begin + j;
+      const double a = k[i] * b.sine[j] * b.sine[j];
+      b.beta[j] = b.cosine[j] + 2.0 * k[i] * normal[i] * b.sine[j];
+      b.discriminant[j] = b.beta[j] * b.beta[j] - 4.0 * a * C[i];
+    }
+    square_roots(b.discriminant.data(), b.root.data(), n);
+    bool all = true;
+    for (std::size_t j = 0; j < n; ++j) all &= b.solvable(j);
+    return all;
+  }
+
+  // root = sqrt(value), correctly rounded like std::sqrt; two at a time where SSE2 is there (the
+  // compiler does not vectorise std::sqrt, which may set errno). A negative value gives NaN,
+  // and the point is not solvable.
+  static void square_roots(const double* value, double* root, std::size_t n) {
+    std::size_t j = 0;
+#if defined(__SSE2__)
+    for (; j + 2 <= n; j += 2) _mm_storeu_pd(root + j, _mm_sqrt_pd(_mm_loadu_pd(value + j)));
+#endif
+    for (; j < n; ++j) root[j] = value[j] >= 0.0 ? std::sqrt(value[j]) : std::nan("");
+  }
+
+  // u_m at the points [begin, end) from block_ (meaningless where the point is not solvable);
+  // Derived: the model without slips.
+  // The model's constants and the arrays are read into locals once: the stores to `out` could
+  // otherwise alias them and make the compiler load them again at every point.
   template <bool Derived>
-  void controls(std::span<const double> theta, std::span<const double> theta_dot,
-                std::span<double> out) const {
+  void controls(std::size_t begin, std::size_t end, std::span<const double> theta,
+                std::span<const double> theta_dot, std::span<double> out) const {
     const ScaledModel& m = dynamics_.model();
-    const double c = m.c, one_minus_K1 = 1.0 - m.K1, one_plus_K1 = 1.0 + m.K1, eps = m.eps;
+    const double a_l = m.a_l, c = m.c, K2_over_m = m.K2_over_m, eps = m.eps;
+    const double one_minus_K1 = 1.0 - m.K1, one_plus_K1 = 1.0 + m.K1;
     const bool k2_13 = m.slips.k2_13, thrust_13 = m.slips.thrust_13;
-    const double *gamma = gamma_.data(), *sine = sin_.data(), *cosine = cos_.data();
-    const double *k = k_.data(), *two_k_normal = two_k_normal_.data(), *C = C_.data();
-    const double *two_C = two_C_.data(), *normal = normal_.data();
-    const double *lift_speed = lift_speed_.data(), *lift_gamma = lift_gamma_.data();
-    const double* lift_rate = lift_rate_.data();
-    for (std::size_t i = 0; i < size(); ++i) {
+    const double *gamma = gamma_.data(), *v = v_.data(), *C = C_.data();
+    const double *normal = normal_.data(), *lift_gamma = lift_gamma_.data();
+    const Block& b = block_;
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::size_t j = i - begin;
       const double alpha = theta[i] - gamma[i];
-      const double sin_alpha = sine[i], cos_alpha = cosine[i];
-      // thrust_quadratic and physical_thrust_root
-      const double a = k[i] * sin_alpha * sin_alpha;
-      const double beta = cos_alpha + two_k_normal[i] * sin_alpha;
-      const double discriminant = beta * beta - 4.0 * a * C[i];
-      if (!(discriminant >= 0.0)) [[unlikely]] {
-        out[i] = full_evaluation(i, theta, theta_dot);
-        continue;
-      }
-      const double denominator = beta + std::copysign(std::sqrt(discriminant), beta);
-      if (denominator == 0.0) [[unlikely]] {
-        out[i] = full_evaluation(i, theta, theta_dot);
-        continue;
-      }
-      const double u_x = two_C[i] / denominator;
-      // lift_without_controls and transform_controls
+      const double sin_alpha = b.sine[j];
+      // physical_thrust_root, lift_without_controls and transform_controls
+      const double denominator = b.beta[j] + std::copysign(b.root[j], b.beta[j]);
+      const double u_x = 2.0 * C[i] / denominator;
+      const double rate = Derived || !k2_13 ? theta_dot[i] : 0.0;
+      const double lift =
+          a_l * v[i] * v[i] * (1.0 + c * alpha) - lift_gamma[i] - K2_over_m * v[i] * rate;
       if constexpr (Derived) {
-        const double lift =
-            lift_speed[i] * (1.0 + c * alpha) - lift_gamma[i] - lift_rate[i] * theta_dot[i];
         out[i] = (normal[i] - lift - one_minus_K1 * u_x * sin_alpha) / eps;
       } else {
-        const double rate = k2_13 ? 0.0 : theta_dot[i];
-        const double lift = lift_speed[i] * (1.0 + c * alpha) - lift_gamma[i] - lift_rate[i] * rate;
         const double thrust_term =
             thrust_13 ? one_plus_K1 * u_x * sin_alpha : -(one_minus_K1 * u_x * sin_alpha);
         out[i] = (normal[i] - lift + thrust_term) / eps;
@@ -321,25 +359,20 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
     const double C = k * normal * normal + m.a_d * v2 + tangential;
     const bool valid = path.v > 0.0 && std::isfinite(path.v);  // as flight_path checks it
     gamma_.push_back(path.gamma);
+    v_.push_back(path.v);
     k_.push_back(k);
-    two_k_normal_.push_back(2.0 * k * normal);
+    normal_.push_back(normal);
     // No flight path: C = NaN fails the discriminant's test, and the full evaluation reports it.
     C_.push_back(valid ? C : std::numeric_limits<double>::quiet_NaN());
-    two_C_.push_back(2.0 * C);
-    normal_.push_back(normal);
-    lift_speed_.push_back(m.a_l * path.v * path.v);
     lift_gamma_.push_back(m.K1 * path.cos_gamma);
-    lift_rate_.push_back(m.K2_over_m * path.v);
   }
 
   const InternalDynamics& dynamics_;
   std::vector<double> t_;
   std::vector<int> side_;
-  // Per point: gamma, K3/v^2, 2 k N, C = k N^2 + a_d v^2 + T, 2 C, N, a_l v^2, K1 cos(gamma),
-  // (K2/m) v.
-  std::vector<double> gamma_, k_, two_k_normal_, C_, two_C_, normal_, lift_speed_, lift_gamma_,
-      lift_rate_;
-  std::vector<double> sin_, cos_;  // of alpha, for the call in progress
+  // Per point: gamma, v, K3/v^2, N, C = k N^2 + a_d v^2 + T, K1 cos(gamma).
+  std::vector<double> gamma_, v_, k_, normal_, C_, lift_gamma_;
+  Block block_;
 };
 
 }  // namespace
@@ -378,6 +411,7 @@ InversionGrid make_inversion_grid(double start, double end, const std::vector<do
   }
   knots.push_back(end);
   InversionGrid grid;
+  grid.t.reserve(static_cast<std::size_t>(nodes) + knots.size());  // at most one more per segment
   grid.t.push_back(start);
   grid.knot_index.push_back(0);
   for (std::size_t k = 1; k < knots.size(); ++k) {
