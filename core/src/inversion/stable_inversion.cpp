@@ -260,10 +260,8 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
   // (which the compiler may run on several points at once, each with the same operations).
   struct Block {
     static constexpr std::size_t size = 256;
-    std::array<double, size> sine, cosine, beta, discriminant, root;
-    bool solvable(std::size_t j) const {
-      return discriminant[j] >= 0.0 && beta[j] + std::copysign(root[j], beta[j]) != 0.0;
-    }
+    std::array<double, size> sine, cosine, beta, discriminant, root, denominator;
+    bool solvable(std::size_t j) const { return discriminant[j] >= 0.0 && denominator[j] != 0.0; }
   };
 
   // thrust_quadratic and the root of physical_thrust_root at [begin, end); false if the
@@ -279,9 +277,12 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
       b.discriminant[j] = b.beta[j] * b.beta[j] - 4.0 * a * C[i];
     }
     square_roots(b.discriminant.data(), b.root.data(), n);
-    bool all = true;
-    for (std::size_t j = 0; j < n; ++j) all &= b.solvable(j);
-    return all;
+    int unsolvable = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      b.denominator[j] = b.beta[j] + std::copysign(b.root[j], b.beta[j]);
+      unsolvable += !(b.discriminant[j] >= 0.0) | (b.denominator[j] == 0.0);
+    }
+    return unsolvable == 0;
   }
 
   // root = sqrt(value), correctly rounded like std::sqrt; two at a time where SSE2 is there (the
@@ -314,8 +315,7 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
       const double alpha = theta[i] - gamma[i];
       const double sin_alpha = b.sine[j];
       // physical_thrust_root, lift_without_controls and transform_controls
-      const double denominator = b.beta[j] + std::copysign(b.root[j], b.beta[j]);
-      const double u_x = 2.0 * C[i] / denominator;
+      const double u_x = 2.0 * C[i] / b.denominator[j];
       const double rate = Derived || !k2_13 ? theta_dot[i] : 0.0;
       const double lift =
           a_l * v[i] * v[i] * (1.0 + c * alpha) - lift_gamma[i] - K2_over_m * v[i] * rate;
