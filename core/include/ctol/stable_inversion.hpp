@@ -36,7 +36,7 @@ class SaddleDynamics {
   virtual std::vector<double> breakpoints() const = 0;
   // F at fixed points (t_i, side_i) for pitch states that change from call to call (one Picard
   // iterate after another): out[i] = F(theta[i], theta_dot[i], t_i, side_i). An evaluation may
-  // keep what it computed for the last state it saw, so one thread uses it at a time.
+  // keep scratch space of its own, so one thread uses it at a time.
   class PointEvaluation {
    public:
     virtual ~PointEvaluation() = default;
@@ -86,8 +86,7 @@ class InternalDynamics final : public SaddleDynamics {
   std::vector<double> breakpoints() const override { return command_->breakpoints(); }
   // Same values as operator(), bit for bit: the command, its flight path and every term of the
   // transform that depends on t alone are computed once per point; each call pays alpha =
-  // theta - gamma, its sine and cosine (kept from the last call where alpha is unchanged) and
-  // the terms in alpha and theta'.
+  // theta - gamma, its sine and cosine and the terms in alpha and theta'.
   std::unique_ptr<PointEvaluation> at_points(std::vector<double> t,
                                              std::vector<int> side) const override;
   const ScaledModel& model() const { return model_; }
