@@ -17,6 +17,16 @@
 
 namespace ctol {
 
+// What a run records at each output time.
+enum class SampleRecord {
+  // Everything in TrajectorySample: the controller, the actuators and the elevator map are
+  // evaluated once more at each output.
+  full,
+  // t, the state, the command and the controller's own state only: what the tracking error
+  // needs. Controls, demand and elevator angles stay NaN, pitch_reference_rad too.
+  state,
+};
+
 struct SimulationOptions {
   double start_s = 0.0;
   double duration_s = 120.0;
@@ -29,6 +39,7 @@ struct SimulationOptions {
   // SimulationError; true ends the run there and returns the samples so far with `failure` set,
   // for studies where a method breaking down is the result.
   bool stop_at_failure = false;
+  SampleRecord record = SampleRecord::full;
 };
 
 // One output sample: scaled state, controls and demand, and the command (SI).
@@ -125,6 +136,13 @@ struct RunSummary {
   double simulated_s = 0.0;  // the time the run reached
 };
 RunSummary summarize(const SimulationResult& result, const Plant& plant, double fallback_pitch_rad);
+// The run of simulate_closed_loop(plant, controller, initial_state, options) summarized as it
+// goes, without keeping its samples: the same numbers as summarize() of its result, bit for bit,
+// for sweeps, where the samples' memory (about 230 bytes each) costs more than their arithmetic.
+// options.record must be full (the summary reads the controls).
+RunSummary simulate_summary(const Plant& plant, const Controller& controller,
+                            const State& initial_state, const SimulationOptions& options,
+                            double fallback_pitch_rad);
 // max_total_error_m, rms_total_error_m, max_pitch_deviation_rad, peak_thrust_to_weight,
 // min_thrust_to_weight, peak_elevator_deg, feasible, diverged_at_s (null when the run stayed
 // bounded), divergence_reason (null likewise), failure_kind.

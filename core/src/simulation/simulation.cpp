@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -122,27 +125,35 @@ std::vector<double> initial_value(const Plant& plant, const Controller& controll
   return y;
 }
 
-// One output sample, with the divergence checks of the run.
-TrajectorySample make_sample(const Plant& plant, const Controller& controller,
-                             const StateLayout& layout, const SimulationOptions& options, double t,
-                             std::span<const double> y, std::span<double> scratch) {
-  TrajectorySample sample;
+// One output sample into `sample` (reused from one output to the next), with the divergence
+// checks of the run.
+void fill_sample(const Plant& plant, const Controller& controller, const StateLayout& layout,
+                 const SimulationOptions& options, double t, std::span<const double> y,
+                 std::span<double> scratch, TrajectorySample& sample) {
   sample.t = t;
   sample.state = as_state(y);
   sample.command = controller.command().at(t);
-  const Measurement measured = measure_at(t, y);
-  const ControllerOutput out = evaluate_controller(controller, layout, t, measured, y, scratch);
-  sample.commanded = out.controls;
-  sample.demand = out.demand;
-  // The elevator acts in the air the aircraft flies through.
-  const Measurement acting = plant.gusts() ? air_relative_at(plant, t, measured) : measured;
-  sample.controls = plant.applied_controls(acting, out.controls, layout.actuator_part(y),
-                                           layout.actuator_part(scratch));
-  sample.elevator_rad = plant.elevator_deflection(acting, sample.controls);
-  sample.elevator_commanded_rad = plant.actuators().mode == ActuatorMode::ideal
-                                      ? sample.elevator_rad
-                                      : plant.elevator_deflection(acting, sample.commanded);
-  if (controller.has_pitch_reference()) sample.pitch_reference_rad = controller.pitch_reference(t);
+  if (options.record == SampleRecord::full) {
+    const Measurement measured = measure_at(t, y);
+    const ControllerOutput out = evaluate_controller(controller, layout, t, measured, y, scratch);
+    sample.commanded = out.controls;
+    sample.demand = out.demand;
+    // The elevator acts in the air the aircraft flies through.
+    const Measurement acting = plant.gusts() ? air_relative_at(plant, t, measured) : measured;
+    sample.controls = plant.applied_controls(acting, out.controls, layout.actuator_part(y),
+                                             layout.actuator_part(scratch));
+    sample.elevator_rad = plant.elevator_deflection(acting, sample.controls);
+    sample.elevator_commanded_rad = plant.actuators().mode == ActuatorMode::ideal
+                                        ? sample.elevator_rad
+                                        : plant.elevator_deflection(acting, sample.commanded);
+    if (controller.has_pitch_reference()) {
+      sample.pitch_reference_rad = controller.pitch_reference(t);
+    }
+  } else {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    sample.controls = sample.commanded = Controls{nan, nan};
+    sample.demand = Demand{nan, nan};
+  }
   const std::span<const double> own = layout.controller_part(y);
   sample.controller_state.assign(own.begin(), own.end());
 
@@ -161,7 +172,181 @@ TrajectorySample make_sample(const Plant& plant, const Controller& controller,
                     options.max_tracking_error_m, describe_state(sample.state)),
         SimulationFailure::diverged, t);
   }
-  return sample;
+}
+
+using SampleSink = std::function<void(const TrajectorySample&)>;
+
+struct ClosedLoopOutcome {
+  OdeStatistics statistics;
+  std::optional<SimulationFailureReport> failure;
+};
+
+// Integrates the closed loop and hands every output sample to `keep`, in time order. A failure
+// mid-run with options.stop_at_failure comes back as the report, at the time it names or else
+// at the last sample's.
+ClosedLoopOutcome run_closed_loop(const Plant& plant, const Controller& controller,
+                                  const State& initial_state, const SimulationOptions& options,
+                                  const SampleSink& keep) {
+  check_inputs(initial_state, options);
+  const StateLayout layout{plant.actuator_state_size(), controller.state_size()};
+  const std::vector<double> output_times = output_times_of(options);
+  const std::vector<double> y0 =
+      initial_value(plant, controller, layout, initial_state, options.start_s);
+
+  auto right_hand_side = [&](double t, std::span<const double> y, std::span<double> dydt) {
+    const Measurement measured = measure_at(t, y);
+    const ControllerOutput out = evaluate_controller(controller, layout, t, measured, y, dydt);
+    if (plant.gusts()) {  // the controller measures the inertial state, the forces see the air
+      const Measurement air = air_relative_at(plant, t, measured);
+      const Controls u = plant.applied_controls(air, out.controls, layout.actuator_part(y),
+                                                layout.actuator_part(dydt));
+      Eigen::Map<State>(dydt.data()) = plant.derivative(air, u);
+      return;
+    }
+    const Controls u = plant.applied_controls(measured, out.controls, layout.actuator_part(y),
+                                              layout.actuator_part(dydt));
+    Eigen::Map<State>(dydt.data()) = plant.derivative(measured, u);
+  };
+
+  std::vector<double> scratch(layout.size());
+  TrajectorySample sample;
+  double reached = options.start_s;
+  auto observer = [&](double t, std::span<const double> y) {
+    fill_sample(plant, controller, layout, options, t, y, scratch, sample);
+    keep(sample);
+    reached = t;
+  };
+
+  ClosedLoopOutcome outcome;
+  try {
+    outcome.statistics =
+        integrate_ode(layout.size(), right_hand_side, options.start_s, y0, output_times,
+                      controller.breakpoints(), observer, options.ode);
+  } catch (const SimulationError& e) {
+    if (!options.stop_at_failure) throw;
+    outcome.failure = SimulationFailureReport{e.kind(), e.time_s().value_or(reached), e.what()};
+  }
+  return outcome;
+}
+
+// tracking_metrics, actuator_report and summarize as running sums: fed the samples in time
+// order, it gives their numbers, operation for operation, with or without the samples kept.
+class SummaryBuilder {
+ public:
+  SummaryBuilder(double g, double output_step_s, std::optional<ActuatorLimits> limits,
+                 double fallback_pitch_rad)
+      : g_(g), dt_(output_step_s), limits_(limits), fallback_pitch_rad_(fallback_pitch_rad) {
+    actuators_.peak_thrust_to_weight = -std::numeric_limits<double>::infinity();
+    actuators_.min_thrust_to_weight = std::numeric_limits<double>::infinity();
+  }
+
+  void add(const TrajectorySample& s) {
+    add_tracking(s);
+    if (limits_) add_actuators(s);
+    previous_t_ = s.t;
+    previous_elevator_rad_ = s.elevator_rad;
+    previous_elevator_commanded_rad_ = s.elevator_commanded_rad;
+    last_t_ = s.t;
+    ++count_;
+  }
+
+  TrackingMetrics tracking() const {
+    TrackingMetrics m = tracking_;
+    if (count_ > 0) m.rms_total_error_m = std::sqrt(sum_of_squares_ / static_cast<double>(count_));
+    return m;
+  }
+
+  // Of the limits given at construction.
+  ActuatorReport actuators() const {
+    if (count_ == 0) return ActuatorReport{};
+    ActuatorReport a = actuators_;
+    a.feasible = a.seconds_thrust_above_max == 0.0 && a.seconds_thrust_below_min == 0.0 &&
+                 a.seconds_elevator_beyond_max == 0.0;
+    a.feasible_with_rate_limit = a.feasible && a.seconds_elevator_rate_beyond_max == 0.0;
+    return a;
+  }
+
+  RunSummary summary(std::optional<SimulationFailureReport> failure) const {
+    RunSummary summary;
+    summary.tracking = tracking();
+    if (std::isnan(summary.tracking.max_pitch_deviation_rad)) {
+      summary.tracking.max_pitch_deviation_rad = worst_from_fallback_rad_;
+    }
+    if (limits_) summary.actuators = actuators();
+    summary.failure = std::move(failure);
+    summary.simulated_s = count_ == 0 ? 0.0 : last_t_;
+    return summary;
+  }
+
+ private:
+  void add_tracking(const TrajectorySample& s) {
+    TrackingMetrics& m = tracking_;
+    const double ex = error_x_m(s, g_);
+    const double ez = error_z_m(s, g_);
+    const double total = std::hypot(ex, ez);
+    if (total > m.max_total_error_m) {
+      m.max_total_error_m = total;
+      m.time_of_max_total_error_s = s.t;
+    }
+    sum_of_squares_ += total * total;
+    m.max_abs_ex_m = std::max(m.max_abs_ex_m, std::abs(ex));
+    m.max_abs_ez_m = std::max(m.max_abs_ez_m, std::abs(ez));
+    m.max_abs_ux = std::max(m.max_abs_ux, std::abs(s.controls.u_x));
+    m.max_abs_um = std::max(m.max_abs_um, std::abs(s.controls.u_m));
+    if (std::isfinite(s.pitch_reference_rad)) {
+      const double deviation = std::abs(s.state[state_index::theta] - s.pitch_reference_rad);
+      m.max_pitch_deviation_rad = std::isnan(m.max_pitch_deviation_rad)
+                                      ? deviation
+                                      : std::max(m.max_pitch_deviation_rad, deviation);
+    }
+    worst_from_fallback_rad_ = std::max(
+        worst_from_fallback_rad_, std::abs(s.state[state_index::theta] - fallback_pitch_rad_));
+  }
+
+  void add_actuators(const TrajectorySample& s) {
+    ActuatorReport& a = actuators_;
+    const ActuatorLimits& limits = *limits_;
+    a.peak_thrust_to_weight = std::max(a.peak_thrust_to_weight, s.controls.u_x);
+    a.min_thrust_to_weight = std::min(a.min_thrust_to_weight, s.controls.u_x);
+    // NaN (unknown elevator) propagates through max: the report says "not known".
+    a.peak_elevator_rad = std::isnan(s.elevator_rad)
+                              ? s.elevator_rad
+                              : std::max(a.peak_elevator_rad, std::abs(s.elevator_rad));
+    if (s.commanded.u_x > limits.thrust_to_weight_max) a.seconds_thrust_above_max += dt_;
+    if (s.commanded.u_x < limits.thrust_to_weight_min) a.seconds_thrust_below_min += dt_;
+    if (std::abs(s.elevator_commanded_rad) > limits.elevator_max_rad)
+      a.seconds_elevator_beyond_max += dt_;
+    if (count_ == 0) return;
+    const double step = s.t - previous_t_;
+    const double rate = std::abs(s.elevator_rad - previous_elevator_rad_) / step;
+    a.peak_elevator_rate_radps =
+        std::isnan(rate) ? rate : std::max(a.peak_elevator_rate_radps, rate);
+    const double commanded_rate =
+        std::abs(s.elevator_commanded_rad - previous_elevator_commanded_rad_) / step;
+    if (limits.elevator_rate_max_radps > 0.0 && commanded_rate > limits.elevator_rate_max_radps)
+      a.seconds_elevator_rate_beyond_max += dt_;
+  }
+
+  double g_;
+  double dt_;
+  std::optional<ActuatorLimits> limits_;
+  double fallback_pitch_rad_;
+  TrackingMetrics tracking_;
+  double sum_of_squares_ = 0.0;
+  double worst_from_fallback_rad_ = 0.0;
+  ActuatorReport actuators_;
+  std::size_t count_ = 0;
+  double last_t_ = 0.0;
+  double previous_t_ = 0.0;
+  double previous_elevator_rad_ = 0.0;
+  double previous_elevator_commanded_rad_ = 0.0;
+};
+
+SummaryBuilder summary_of(const SimulationResult& r, std::optional<ActuatorLimits> limits,
+                          double fallback_pitch_rad) {
+  SummaryBuilder builder(r.g, r.output_step_s, limits, fallback_pitch_rad);
+  for (const TrajectorySample& s : r.samples) builder.add(s);
+  return builder;
 }
 
 }  // namespace
@@ -185,75 +370,34 @@ double total_error_m(const TrajectorySample& s, double g) {
 SimulationResult simulate_closed_loop(const Plant& plant, const Controller& controller,
                                       const State& initial_state,
                                       const SimulationOptions& options) {
-  check_inputs(initial_state, options);
-  const StateLayout layout{plant.actuator_state_size(), controller.state_size()};
-  const std::vector<double> output_times = output_times_of(options);
-  const std::vector<double> y0 =
-      initial_value(plant, controller, layout, initial_state, options.start_s);
-
-  auto right_hand_side = [&](double t, std::span<const double> y, std::span<double> dydt) {
-    const Measurement measured = measure_at(t, y);
-    const ControllerOutput out = evaluate_controller(controller, layout, t, measured, y, dydt);
-    if (plant.gusts()) {  // the controller measures the inertial state, the forces see the air
-      const Measurement air = air_relative_at(plant, t, measured);
-      const Controls u = plant.applied_controls(air, out.controls, layout.actuator_part(y),
-                                                layout.actuator_part(dydt));
-      Eigen::Map<State>(dydt.data()) = plant.derivative(air, u);
-      return;
-    }
-    const Controls u = plant.applied_controls(measured, out.controls, layout.actuator_part(y),
-                                              layout.actuator_part(dydt));
-    Eigen::Map<State>(dydt.data()) = plant.derivative(measured, u);
-  };
-
   SimulationResult result;
   result.g = plant.model().g;
   result.output_step_s = options.output_step_s;
-  result.samples.reserve(output_times.size());
-  std::vector<double> scratch(layout.size());
-  auto observer = [&](double t, std::span<const double> y) {
-    result.samples.push_back(make_sample(plant, controller, layout, options, t, y, scratch));
-  };
-
-  try {
-    result.statistics =
-        integrate_ode(layout.size(), right_hand_side, options.start_s, y0, output_times,
-                      controller.breakpoints(), observer, options.ode);
-  } catch (const SimulationError& e) {
-    if (!options.stop_at_failure) throw;
-    const double reached = result.samples.empty() ? options.start_s : result.samples.back().t;
-    result.failure = SimulationFailureReport{e.kind(), e.time_s().value_or(reached), e.what()};
-  }
+  check_inputs(initial_state, options);
+  result.samples.reserve(output_times_of(options).size());
+  ClosedLoopOutcome outcome =
+      run_closed_loop(plant, controller, initial_state, options,
+                      [&](const TrajectorySample& s) { result.samples.push_back(s); });
+  result.statistics = outcome.statistics;
+  result.failure = std::move(outcome.failure);
   return result;
 }
 
+RunSummary simulate_summary(const Plant& plant, const Controller& controller,
+                            const State& initial_state, const SimulationOptions& options,
+                            double fallback_pitch_rad) {
+  if (options.record != SampleRecord::full) {
+    throw InputError("simulate_summary: the summary needs the full samples (record = full)");
+  }
+  SummaryBuilder builder(plant.model().g, options.output_step_s, plant.actuators().limits,
+                         fallback_pitch_rad);
+  ClosedLoopOutcome outcome = run_closed_loop(plant, controller, initial_state, options,
+                                              [&](const TrajectorySample& s) { builder.add(s); });
+  return builder.summary(std::move(outcome.failure));
+}
+
 TrackingMetrics tracking_metrics(const SimulationResult& r) {
-  TrackingMetrics m;
-  double sum_of_squares = 0.0;
-  for (const TrajectorySample& s : r.samples) {
-    const double ex = error_x_m(s, r.g);
-    const double ez = error_z_m(s, r.g);
-    const double total = std::hypot(ex, ez);
-    if (total > m.max_total_error_m) {
-      m.max_total_error_m = total;
-      m.time_of_max_total_error_s = s.t;
-    }
-    sum_of_squares += total * total;
-    m.max_abs_ex_m = std::max(m.max_abs_ex_m, std::abs(ex));
-    m.max_abs_ez_m = std::max(m.max_abs_ez_m, std::abs(ez));
-    m.max_abs_ux = std::max(m.max_abs_ux, std::abs(s.controls.u_x));
-    m.max_abs_um = std::max(m.max_abs_um, std::abs(s.controls.u_m));
-    if (std::isfinite(s.pitch_reference_rad)) {
-      const double deviation = std::abs(s.state[state_index::theta] - s.pitch_reference_rad);
-      m.max_pitch_deviation_rad = std::isnan(m.max_pitch_deviation_rad)
-                                      ? deviation
-                                      : std::max(m.max_pitch_deviation_rad, deviation);
-    }
-  }
-  if (!r.samples.empty()) {
-    m.rms_total_error_m = std::sqrt(sum_of_squares / static_cast<double>(r.samples.size()));
-  }
-  return m;
+  return summary_of(r, std::nullopt, 0.0).tracking();
 }
 
 nlohmann::json to_json(const TrackingMetrics& m) {
@@ -282,38 +426,7 @@ nlohmann::json to_json(const SimulationFailureReport& f) {
 }
 
 ActuatorReport actuator_report(const SimulationResult& r, const ActuatorLimits& limits) {
-  ActuatorReport a;
-  if (r.samples.empty()) return a;
-  a.peak_thrust_to_weight = -std::numeric_limits<double>::infinity();
-  a.min_thrust_to_weight = std::numeric_limits<double>::infinity();
-  const double dt = r.output_step_s;
-  for (std::size_t i = 0; i < r.samples.size(); ++i) {
-    const TrajectorySample& s = r.samples[i];
-    a.peak_thrust_to_weight = std::max(a.peak_thrust_to_weight, s.controls.u_x);
-    a.min_thrust_to_weight = std::min(a.min_thrust_to_weight, s.controls.u_x);
-    // NaN (unknown elevator) propagates through max: the report says "not known".
-    a.peak_elevator_rad = std::isnan(s.elevator_rad)
-                              ? s.elevator_rad
-                              : std::max(a.peak_elevator_rad, std::abs(s.elevator_rad));
-    if (s.commanded.u_x > limits.thrust_to_weight_max) a.seconds_thrust_above_max += dt;
-    if (s.commanded.u_x < limits.thrust_to_weight_min) a.seconds_thrust_below_min += dt;
-    if (std::abs(s.elevator_commanded_rad) > limits.elevator_max_rad)
-      a.seconds_elevator_beyond_max += dt;
-    if (i == 0) continue;
-    const TrajectorySample& previous = r.samples[i - 1];
-    const double step = s.t - previous.t;
-    const double rate = std::abs(s.elevator_rad - previous.elevator_rad) / step;
-    a.peak_elevator_rate_radps =
-        std::isnan(rate) ? rate : std::max(a.peak_elevator_rate_radps, rate);
-    const double commanded_rate =
-        std::abs(s.elevator_commanded_rad - previous.elevator_commanded_rad) / step;
-    if (limits.elevator_rate_max_radps > 0.0 && commanded_rate > limits.elevator_rate_max_radps)
-      a.seconds_elevator_rate_beyond_max += dt;
-  }
-  a.feasible = a.seconds_thrust_above_max == 0.0 && a.seconds_thrust_below_min == 0.0 &&
-               a.seconds_elevator_beyond_max == 0.0;
-  a.feasible_with_rate_limit = a.feasible && a.seconds_elevator_rate_beyond_max == 0.0;
-  return a;
+  return summary_of(r, limits, 0.0).actuators();
 }
 
 nlohmann::json to_json(const ActuatorReport& a) {
@@ -331,19 +444,7 @@ nlohmann::json to_json(const ActuatorReport& a) {
 }
 
 RunSummary summarize(const SimulationResult& r, const Plant& plant, double fallback_pitch_rad) {
-  RunSummary summary;
-  summary.tracking = tracking_metrics(r);
-  if (std::isnan(summary.tracking.max_pitch_deviation_rad)) {
-    double worst = 0.0;
-    for (const TrajectorySample& s : r.samples) {
-      worst = std::max(worst, std::abs(s.state[state_index::theta] - fallback_pitch_rad));
-    }
-    summary.tracking.max_pitch_deviation_rad = worst;
-  }
-  if (plant.actuators().limits) summary.actuators = actuator_report(r, *plant.actuators().limits);
-  summary.failure = r.failure;
-  summary.simulated_s = r.samples.empty() ? 0.0 : r.samples.back().t;
-  return summary;
+  return summary_of(r, plant.actuators().limits, fallback_pitch_rad).summary(r.failure);
 }
 
 nlohmann::json to_json(const RunSummary& s) {

@@ -98,9 +98,8 @@ CaseOutcome run_case(const SweepCase& c) {
   }
   SimulationOptions options = c.options;
   options.stop_at_failure = true;
-  const SimulationResult result =
-      simulate_closed_loop(*c.plant, *controller, c.initial_state, options);
-  outcome.summary = summarize(result, *c.plant, c.fallback_pitch_rad);
+  outcome.summary =
+      simulate_summary(*c.plant, *controller, c.initial_state, options, c.fallback_pitch_rad);
   if (outcome.summary->failure) {
     outcome.run_class = run_class_of(outcome.summary->failure->kind);
     outcome.message = outcome.summary->failure->message;
