@@ -113,7 +113,7 @@ bench: build
 
 # The SciPy peer (Debian python3-scipy, installed only for this target) against the suite, both
 # measured in this one run: build/results/bench_peer.json.
-PEER_FILTER := ^(BM_ControlTransform|BM_CareLqr4x4|BM_StableInversionNoe|BM_FeedbackOnlyRun120s|BM_FeedbackOnlyRun120sMethod/(dop853|verner7)_equal_accuracy)$$
+PEER_FILTER := ^(BM_ControlTransform|BM_CareLqr4x4|BM_StableInversionNoe|BM_FeedbackOnlyRun120s|BM_FeedbackOnlyRun120sMethod/(dop853|verner7)_equal_accuracy|BM_FeedbackOnlyTrajectory120s/verner7_equal_accuracy)$$
 
 bench-peer: build
 	@scripts/install-peer-deps.sh

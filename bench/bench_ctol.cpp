@@ -184,6 +184,39 @@ BENCHMARK_CAPTURE(BM_FeedbackOnlyRun120sMethod, verner7_equal_accuracy,
                   ode(OdeMethod::verner7, verner7_equal_accuracy_rtol))
     ->Unit(benchmark::kMillisecond);
 
+// The work of the SciPy peer's run (bench/peer/peer.py): the states on the output grid and the
+// total error there, nothing else recorded (SampleRecord::state).
+void run_trajectory(benchmark::State& state, const bench::ClosedLoopRun& run,
+                    const OdeOptions& ode) {
+  SimulationResult last;
+  std::vector<double> error;
+  for (auto _ : state) {
+    last = run.run(ode, 120.0, 0.01, SampleRecord::state);
+    error = bench::total_error(last);
+    benchmark::DoNotOptimize(error.data());
+  }
+  report(state, last);
+  state.SetLabel(describe(ode));
+}
+
+void BM_FeedbackOnlyTrajectory120s(benchmark::State& state, OdeOptions options) {
+  run_trajectory(state, feedback_only_case(), options);
+}
+BENCHMARK_CAPTURE(BM_FeedbackOnlyTrajectory120s, figures_setting, OdeOptions{})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FeedbackOnlyTrajectory120s, verner7_equal_accuracy,
+                  ode(OdeMethod::verner7, verner7_equal_accuracy_rtol))
+    ->Unit(benchmark::kMillisecond);
+
+void BM_FeedforwardTrajectory120s(benchmark::State& state, OdeOptions options) {
+  run_trajectory(state, feedforward_case(), options);
+}
+BENCHMARK_CAPTURE(BM_FeedforwardTrajectory120s, figures_setting, OdeOptions{})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FeedforwardTrajectory120s, verner7_equal_accuracy,
+                  ode(OdeMethod::verner7, verner7_equal_accuracy_rtol))
+    ->Unit(benchmark::kMillisecond);
+
 void BM_FeedbackOnlyRun120sFixedPoint(benchmark::State& state) {
   OdeOptions options;
   options.nonlinear_solver = OdeNonlinearSolver::fixed_point;

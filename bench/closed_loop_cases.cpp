@@ -45,9 +45,10 @@ ClosedLoopRun::ClosedLoopRun(ClosedLoopCase which) : parts_(std::make_unique<Par
 
 ClosedLoopRun::~ClosedLoopRun() = default;
 
-SimulationResult ClosedLoopRun::run(const OdeOptions& ode, double duration_s,
-                                    double output_step_s) const {
+SimulationResult ClosedLoopRun::run(const OdeOptions& ode, double duration_s, double output_step_s,
+                                    SampleRecord record) const {
   SimulationOptions options;
+  options.record = record;
   options.duration_s = duration_s;
   options.output_step_s = output_step_s;
   options.ode = ode;

@@ -32,7 +32,7 @@ class ClosedLoopRun {
   ClosedLoopRun& operator=(const ClosedLoopRun&) = delete;
 
   SimulationResult run(const OdeOptions& ode, double duration_s = 120.0,
-                       double output_step_s = 0.01) const;
+                       double output_step_s = 0.01, SampleRecord record = SampleRecord::full) const;
 
  private:
   struct Parts;

@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
       ->check(grid_check)
       ->capture_default_str();
   EnvelopeSettings given;
-  experiments::add_integrator_options(app, given.integrator);
+  experiments::add_integrator_options(app, given.integrator, true);
   app.add_option("--inversion", given.inversion,
                  "theta* of the feedforward runs: picard (the paper's), collocation, or "
                  "picard_then_collocation (collocation where Picard fails)")

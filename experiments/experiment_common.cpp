@@ -162,16 +162,23 @@ int run_experiment(int argc, char** argv, CLI::App& app, const std::function<voi
 
 // ---- things chosen by name ------------------------------------------------------------------
 
-CLI::Option* add_integrator_options(CLI::App& app, std::string& name) {
+CLI::Option* add_integrator_options(CLI::App& app, std::string& name, bool per_run_choice) {
   app.add_flag_callback(
       "--list-integrators",
-      [] {
+      [per_run_choice] {
         fmt::print("{}", describe_registry(IntegratorRegistry::instance()));
+        if (per_run_choice) {
+          fmt::print(
+              "{}\n  per run, the fastest setting at least as accurate as the figures': "
+              "verner7 at rtol 10^-5.5 without a feedforward, cvode_adams with one\n",
+              fastest_equal_accuracy);
+        }
         throw CLI::Success();
       },
       "print every integrator with its parameters, and exit");
   const CLI::Validator registered(
-      [](std::string& text) -> std::string {
+      [per_run_choice](std::string& text) -> std::string {
+        if (per_run_choice && text == fastest_equal_accuracy) return {};
         try {
           IntegratorRegistry::instance().find(text);
           return {};
@@ -182,7 +189,10 @@ CLI::Option* add_integrator_options(CLI::App& app, std::string& name) {
       "NAME");
   return app
       .add_option("--integrator", name,
-                  "integrator, with its default tolerances (--list-integrators shows them)")
+                  per_run_choice
+                      ? "integrator of every run, with its default tolerances "
+                        "(--list-integrators shows them), or fastest_equal_accuracy"
+                      : "integrator, with its default tolerances (--list-integrators shows them)")
       ->check(registered)
       ->capture_default_str();
 }

@@ -89,7 +89,8 @@ int run_experiment(int argc, char** argv, CLI::App& app, const std::function<voi
 
 // --integrator NAME (a registered integrator, default cvode_adams, the figures') and
 // --list-integrators (prints every registered integrator with its parameters and exits 0).
-CLI::Option* add_integrator_options(CLI::App& app, std::string& name);
+// With `per_run_choice` (the studies), --integrator also takes fastest_equal_accuracy (sweep.hpp).
+CLI::Option* add_integrator_options(CLI::App& app, std::string& name, bool per_run_choice = false);
 
 // The integrator `name` with its default tolerances.
 OdeOptions integrator_of(const std::string& name);

@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
   experiments::SweepCommandLine sweep;
   experiments::add_sweep_options(app, sweep);
   RobustnessSettings given;
-  experiments::add_integrator_options(app, given.integrator);
+  experiments::add_integrator_options(app, given.integrator, true);
   experiments::add_count_option(app, "--samples", given.samples, "samples per sigma", 1,
                                 kMaxStudyCases);
   experiments::add_count_option(app, "--seed", given.seed, "seed of the factors", 0,

@@ -244,3 +244,93 @@ TEST_CASE("simulation: the printed and the exact initial states of Fig 6, the to
   sample.state[state_index::z] = 4.0 / g;
   CHECK(total_error_m(sample, g) == Approx(5.0).epsilon(1e-15));
 }
+
+namespace {
+
+void check_same_summary(const RunSummary& a, const RunSummary& b) {
+  CHECK(a.tracking.max_total_error_m == b.tracking.max_total_error_m);
+  CHECK(a.tracking.rms_total_error_m == b.tracking.rms_total_error_m);
+  CHECK(a.tracking.max_abs_ex_m == b.tracking.max_abs_ex_m);
+  CHECK(a.tracking.max_abs_ez_m == b.tracking.max_abs_ez_m);
+  CHECK(a.tracking.time_of_max_total_error_s == b.tracking.time_of_max_total_error_s);
+  CHECK(a.tracking.max_abs_ux == b.tracking.max_abs_ux);
+  CHECK(a.tracking.max_abs_um == b.tracking.max_abs_um);
+  CHECK(a.tracking.max_pitch_deviation_rad == b.tracking.max_pitch_deviation_rad);
+  CHECK(a.simulated_s == b.simulated_s);
+  REQUIRE(a.actuators.has_value() == b.actuators.has_value());
+  if (a.actuators) CHECK(to_json(*a.actuators) == to_json(*b.actuators));
+  REQUIRE(a.failure.has_value() == b.failure.has_value());
+  if (a.failure) CHECK(to_json(*a.failure) == to_json(*b.failure));
+}
+
+}  // namespace
+
+TEST_CASE("simulation: simulate_summary gives summarize()'s numbers without keeping the samples",
+          "[simulation]") {
+  const Plant limited(dc8_default(), Actuators{ActuatorMode::limited, dc8_actuator_limits(), true});
+  const TrimPoint trim = trim_level_flight(limited.model(), 130.0);
+  const auto command = std::make_shared<const NoeManeuver>();
+  SimulationOptions options;
+  options.duration_s = 60.0;
+  options.stop_at_failure = true;
+  SECTION("a run on limited actuators with lags") {
+    const TrackingController controller(limited.model(), command, printed_gains_feedback_only(),
+                                        constant_pitch(trim.theta));
+    const SimulationResult kept = simulate_closed_loop(limited, controller, trim.state, options);
+    REQUIRE(!kept.failure);
+    const RunSummary summary = summarize(kept, limited, trim.theta);
+    REQUIRE(summary.actuators.has_value());
+    CHECK(summary.actuators->peak_elevator_rate_radps > 0.0);
+    check_same_summary(simulate_summary(limited, controller, trim.state, options, trim.theta),
+                       summary);
+  }
+  SECTION("a run that diverges, and a dynamic controller") {
+    FeedbackGains unstable = printed_gains_with_feedforward();
+    unstable.k = Eigen::Vector4d(-2.0, -5.0, -20.0, 0.0);
+    const Plant reported(dc8_default(), Actuators{ActuatorMode::ideal, dc8_actuator_limits()});
+    const ClockAndIntegralController controller(
+        TrackingController(reported.model(), std::make_shared<const LevelFlight>(130.0), unstable,
+                           constant_pitch(trim.theta)));
+    State start = trim.state;
+    start[state_index::theta] += 0.01;
+    options.duration_s = 120.0;
+    const SimulationResult kept = simulate_closed_loop(reported, controller, start, options);
+    REQUIRE(kept.failure.has_value());
+    check_same_summary(simulate_summary(reported, controller, start, options, trim.theta),
+                       summarize(kept, reported, trim.theta));
+  }
+  SECTION("the summary needs the full samples") {
+    const TrackingController controller(limited.model(), command, printed_gains_feedback_only(),
+                                        constant_pitch(trim.theta));
+    options.record = SampleRecord::state;
+    CHECK_THROWS_AS(simulate_summary(limited, controller, trim.state, options, trim.theta),
+                    InputError);
+  }
+}
+
+TEST_CASE("simulation: SampleRecord::state keeps the same states and commands, and no controls",
+          "[simulation]") {
+  const Plant plant(dc8_default());
+  const TrimPoint trim = trim_level_flight(plant.model(), 100.0);
+  const auto command = std::make_shared<const NoeManeuver>(
+      NoeParameters{.speed_mps = 130.0, .speed_before_mps = 100.0});
+  const TrackingController controller(plant.model(), command, printed_gains_feedback_only(),
+                                      constant_pitch(trim.theta));
+  SimulationOptions options;
+  options.duration_s = 20.0;
+  const SimulationResult full = simulate_closed_loop(plant, controller, trim.state, options);
+  options.record = SampleRecord::state;
+  const SimulationResult lean = simulate_closed_loop(plant, controller, trim.state, options);
+  REQUIRE(lean.samples.size() == full.samples.size());
+  for (std::size_t i = 0; i < full.samples.size(); i += 97) {
+    INFO(i);
+    CHECK(lean.samples[i].t == full.samples[i].t);
+    CHECK(lean.samples[i].state == full.samples[i].state);
+    CHECK(total_error_m(lean.samples[i], plant.model().g) ==
+          total_error_m(full.samples[i], plant.model().g));
+    CHECK(std::isnan(lean.samples[i].controls.u_x));
+    CHECK(std::isnan(lean.samples[i].elevator_rad));
+    CHECK(std::isfinite(full.samples[i].controls.u_x));
+  }
+  CHECK(lean.statistics.rhs_evaluations == full.statistics.rhs_evaluations);
+}

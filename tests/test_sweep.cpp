@@ -354,7 +354,26 @@ TEST_CASE("envelope and robustness: the integrator by name", "[envelope][robustn
   s.heights = s.durations = 1;
   s.height_min_m = s.height_max_m = 100.0;
   s.duration_min_s = s.duration_max_s = 60.0;
+  CHECK(s.integrator == "cvode_adams");
+  CHECK(RobustnessSettings{}.integrator == fastest_equal_accuracy);
   const json adams = EnvelopeStudy(s).run_case(0);
+  s.integrator = std::string(fastest_equal_accuracy);
+  const json per_run = EnvelopeStudy(s).run_case(0);
+  for (const std::string& run : envelope_runs()) {
+    INFO(run);
+    REQUIRE(per_run["runs"][run]["class"] == adams["runs"][run]["class"]);
+    if (adams["runs"][run]["class"] != "ok") continue;
+    const double a = adams["runs"][run]["max_total_error_m"].get<double>();
+    const double b = per_run["runs"][run]["max_total_error_m"].get<double>();
+    if (run.starts_with("feedforward")) {
+      CHECK(b == a);  // cvode_adams at its default tolerances, the figures' setting
+    } else {
+      CHECK(b != a);  // verner7
+      CHECK(b == Approx(a).epsilon(1e-8));
+    }
+  }
+  CHECK(study_integrator(std::string(fastest_equal_accuracy), false).method == OdeMethod::verner7);
+  CHECK(study_integrator(std::string(fastest_equal_accuracy), true).method == OdeMethod::adams);
   s.integrator = "dop853";
   const EnvelopeStudy study(s);
   CHECK(study.settings()["integrator"] == "dop853");

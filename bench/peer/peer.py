@@ -373,6 +373,13 @@ def main():
         "cpp_setting": "the suite's Verner 7(6), rtol 10^-5.5 (at least as accurate as the figures' setting)",
         "scipy_setting": run_note}
 
+    items["feedback_only_run_120s_same_record"] = {
+        "scipy_s": scipy_run_s,
+        "cpp_s": cpp_median_seconds(cpp, "BM_FeedbackOnlyTrajectory120s/verner7_equal_accuracy"),
+        "cpp_setting": "the suite's Verner 7(6), rtol 10^-5.5, recording what the peer records: the "
+                       "states on the output grid and the total error there",
+        "scipy_setting": run_note}
+
     inversion = inputs["inversion"]
     result = invert_picard(m, inversion)
     checks["theta_star_0"] = {"scipy": result["theta_star_0"], "cpp": inversion["theta_star_0"],

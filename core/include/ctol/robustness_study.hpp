@@ -29,8 +29,10 @@ struct RobustnessSettings {
   bool limited = true;                    // also run every sample with limited actuators
   AircraftData aircraft = dc8_default();  // the nominal aircraft: the design model
   ActuatorLimits limits = dc8_actuator_limits();
-  // A registered integrator (integrator_registry.hpp), with its default tolerances.
-  std::string integrator = "cvode_adams";
+  // A registered integrator (integrator_registry.hpp) with its default tolerances, or
+  // fastest_equal_accuracy (sweep.hpp), which gives every run the class and, where it is ok,
+  // the error of cvode_adams to 3e-9 m (docs/performance.md).
+  std::string integrator{fastest_equal_accuracy};
 };
 
 RobustnessSettings robustness_smoke_settings();  // 2 samples per sigma

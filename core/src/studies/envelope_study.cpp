@@ -47,7 +47,7 @@ void check(const EnvelopeSettings& s) {
     throw InputError("envelope: the speed must be positive and the tail not negative");
   }
   validate(s.limits);
-  integrator_options(s.integrator, json::object());  // a registered name
+  study_integrator(s.integrator, false);  // a known setting
   inversion_method_from_string(s.inversion);
 }
 
@@ -268,7 +268,7 @@ json EnvelopeStudy::run_case(std::size_t index) const {
 
   SimulationOptions options;
   options.duration_s = duration + settings_.tail_s;
-  options.ode = integrator_options(settings_.integrator, json::object());
+
   const auto feedback_only = [&]() -> std::shared_ptr<const Controller> {
     MethodSettings method;
     method.airspeed_mps = v;
@@ -281,6 +281,7 @@ json EnvelopeStudy::run_case(std::size_t index) const {
   const std::vector<std::pair<std::shared_ptr<const Plant>, bool>> plan = {
       {ideal_, false}, {limited_, false}, {ideal_, true}, {limited_, true}};
   for (std::size_t r = 0; r < plan.size(); ++r) {
+    options.ode = study_integrator(settings_.integrator, plan[r].second);
     const SweepCase c{
         plan[r].first,
         plan[r].second ? std::function(with_feedforward) : std::function(feedback_only),

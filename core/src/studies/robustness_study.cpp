@@ -34,7 +34,7 @@ void check(const RobustnessSettings& s) {
     throw InputError("robustness: the NOE needs a positive duration and speed");
   }
   validate(s.limits);
-  integrator_options(s.integrator, json::object());  // a registered name
+  study_integrator(s.integrator, false);  // a known setting
 }
 
 }  // namespace
@@ -198,8 +198,8 @@ json RobustnessStudy::run_case(std::size_t index) const {
   row["trim_theta_rad"] = trim.theta;
   SimulationOptions options;
   options.duration_s = settings_.noe.duration_s;
-  options.ode = integrator_options(settings_.integrator, json::object());
   for (const std::string& run : robustness_runs(settings_)) {
+    options.ode = study_integrator(settings_.integrator, !run.starts_with("feedback_only"));
     const std::shared_ptr<const Controller> controller = controller_of(run);
     const SweepCase c{run.ends_with("_limited") ? limited : ideal,
                       [controller] { return controller; }, trim.state, options, trim.theta};

@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/errors.hpp"
+#include "ctol/integrator_registry.hpp"
 #include "ctol/provenance.hpp"
 #include "ctol/results_io.hpp"
 #include "sweep_engine.hpp"
@@ -113,6 +114,12 @@ CaseOutcome run_case(const SweepCase& c) {
         a.seconds_thrust_above_max, a.seconds_thrust_below_min, a.seconds_elevator_beyond_max);
   }
   return outcome;
+}
+
+OdeOptions study_integrator(const std::string& setting, bool with_feedforward) {
+  if (setting != fastest_equal_accuracy) return integrator_options(setting, json::object());
+  if (with_feedforward) return integrator_options("cvode_adams", json::object());
+  return integrator_options("verner7", {{"relative_tolerance", std::pow(10.0, -5.5)}});
 }
 
 json to_json(const CaseOutcome& o) {
