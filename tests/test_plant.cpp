@@ -119,6 +119,13 @@ TEST_CASE("plant: ideal actuators pass the controls through, limited ones satura
   const Controls same = plant.applied_controls(measure(s), modest, {}, {});
   CHECK(same.u_x == modest.u_x);
   CHECK(same.u_m == modest.u_m);
+  // within_limits says which: by the limits alone, whatever the mode.
+  CHECK(plant.within_limits(measure(s), modest));
+  CHECK(!plant.within_limits(measure(s), big));
+  CHECK(!plant.within_limits(measure(s), {0.2, -8.0}));  // thrust within, elevator beyond
+  CHECK(!plant.within_limits(measure(s), {1.0, 0.05}));  // thrust beyond
+  CHECK(Plant(dc8_default(), Actuators{ActuatorMode::ideal, l}).within_limits(measure(s), modest));
+  CHECK(!Plant(scale(dc8_default())).within_limits(measure(s), modest));  // no elevator known
   // A plant known only by its scaled model has no elevator angle and cannot be limited.
   CHECK(std::isnan(Plant(scale(dc8_default())).elevator_deflection(s, modest)));
   CHECK_THROWS_AS(Plant(scale(dc8_default()), limited()), InputError);

@@ -151,6 +151,78 @@ TEST_CASE("sweep: a case's class comes from its run, its design and its actuator
   }
 }
 
+namespace {
+
+// Every field of two outcomes, the summary's numbers and its actuator report included.
+void check_same_outcome(const CaseOutcome& a, const CaseOutcome& b) {
+  CHECK(to_json(a) == to_json(b));
+  REQUIRE(a.summary.has_value() == b.summary.has_value());
+  if (!a.summary) return;
+  CHECK(to_json(*a.summary) == to_json(*b.summary));
+  CHECK(a.summary->tracking.max_abs_ux == b.summary->tracking.max_abs_ux);
+  CHECK(a.summary->tracking.max_abs_um == b.summary->tracking.max_abs_um);
+}
+
+}  // namespace
+
+TEST_CASE("sweep: a limited run that no limit touches is the ideal one, bit for bit", "[sweep]") {
+  const AircraftData aircraft = dc8_default();
+  const ScaledModel model = scale(aircraft);
+  const TrimPoint trim = trim_level_flight(model, 130.0);
+  const auto ideal = std::make_shared<const Plant>(
+      aircraft, Actuators{ActuatorMode::ideal, dc8_actuator_limits()});
+  const auto limited = std::make_shared<const Plant>(
+      aircraft, Actuators{ActuatorMode::limited, dc8_actuator_limits()});
+  SweepCase c{ideal, nullptr, trim.state, {}, trim.theta};
+  c.options.duration_s = 25.0;
+  SECTION("within the limits: the pair's limited outcome is what flying it gives") {
+    const auto noe = std::make_shared<const NoeManeuver>();  // the paper's 250 m in 120 s
+    c.controller = [&] { return make_controller(Method::feedforward_feedback, model, noe); };
+    c.options.duration_s = 125.0;
+    const auto [on_ideal, on_limited] = run_ideal_and_limited(c, limited);
+    REQUIRE(on_ideal.summary->within_limits.has_value());
+    REQUIRE(*on_ideal.summary->within_limits);
+    check_same_outcome(on_ideal, run_case(c));
+    SweepCase flown = c;
+    flown.plant = limited;
+    check_same_outcome(on_limited, run_case(flown));
+    CHECK(on_limited.run_class == RunClass::ok);
+  }
+  SECTION("beyond them: the limited run is flown, and differs") {
+    // 50 m in 20 s: the elevator goes past its travel at the jumps of z_c''.
+    const auto noe = std::make_shared<const NoeManeuver>(NoeParameters{
+        .speed_mps = 130.0, .height_m = 50.0, .duration_s = 20.0, .speed_before_mps = 130.0});
+    c.controller = [&] { return make_controller(Method::feedforward_feedback, model, noe); };
+    const auto [on_ideal, on_limited] = run_ideal_and_limited(c, limited);
+    REQUIRE(on_ideal.summary->within_limits == false);
+    CHECK(on_ideal.run_class == RunClass::ok);
+    CHECK(on_limited.run_class == RunClass::actuator_limits_exceeded);
+    SweepCase flown = c;
+    flown.plant = limited;
+    check_same_outcome(on_limited, run_case(flown));
+    CHECK(on_limited.summary->tracking.max_total_error_m !=
+          on_ideal.summary->tracking.max_total_error_m);
+  }
+  SECTION("a design that fails fails on both") {
+    c.controller = []() -> std::shared_ptr<const Controller> {
+      throw InversionError("no bounded solution", InversionFailure::growing);
+    };
+    const auto [on_ideal, on_limited] = run_ideal_and_limited(c, limited);
+    CHECK(on_ideal.run_class == RunClass::inversion_failed);
+    CHECK(on_limited.run_class == RunClass::inversion_failed);
+  }
+  SECTION("other plants are refused") {
+    c.controller = [&] {
+      return make_controller(Method::feedback_only, model,
+                             std::make_shared<const LevelFlight>(130.0));
+    };
+    CHECK_THROWS_AS(run_ideal_and_limited(c, ideal), InputError);
+    const auto lagging = std::make_shared<const Plant>(
+        aircraft, Actuators{ActuatorMode::limited, dc8_actuator_limits(), true});
+    CHECK_THROWS_AS(run_ideal_and_limited(c, lagging), InputError);
+  }
+}
+
 TEST_CASE("sweep: case randomness depends on (seed, case index) only", "[sweep]") {
   CaseRandom a(7, 3), b(7, 3), other_index(7, 4), other_seed(8, 3);
   const std::uint64_t first = a.next();

@@ -52,6 +52,11 @@ class Plant {
                             std::span<const double> actuator_state,
                             std::span<double> actuator_derivative) const;
 
+  // Whether a limited plant with these limits and no actuator dynamics would let `commanded`
+  // act unchanged at this state: thrust and elevator angle within their limits, by the same
+  // clamps as applied_controls. False without limits or without an elevator map.
+  bool within_limits(const Measurement& plant, const Controls& commanded) const;
+
   // Elevator angle (rad) that gives these controls at this state; NaN when not known.
   double elevator_deflection(const Measurement& plant, const Controls& controls) const;
   double elevator_deflection(const State& state, const Controls& controls) const {

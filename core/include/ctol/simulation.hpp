@@ -40,6 +40,10 @@ struct SimulationOptions {
   // for studies where a method breaking down is the result.
   bool stop_at_failure = false;
   SampleRecord record = SampleRecord::full;
+  // Watch, at every evaluation of the right-hand side and every output, whether the commanded
+  // controls lay within the plant's limits (Plant::within_limits): the answer is
+  // SimulationResult::within_limits / RunSummary::within_limits.
+  bool watch_limits = false;
 };
 
 // One output sample: scaled state, controls and demand, and the command (SI).
@@ -70,6 +74,8 @@ struct SimulationResult {
   double g = 0.0;
   double output_step_s = 0.0;
   std::optional<SimulationFailureReport> failure;
+  // With options.watch_limits: whether every evaluation asked for controls within the limits.
+  std::optional<bool> within_limits;
 };
 
 // Integrates the plant from `initial_state` (scaled) at options.start_s under `controller`, the
@@ -133,7 +139,8 @@ struct RunSummary {
   TrackingMetrics tracking;
   std::optional<ActuatorReport> actuators;  // when the plant has limits
   std::optional<SimulationFailureReport> failure;
-  double simulated_s = 0.0;  // the time the run reached
+  double simulated_s = 0.0;           // the time the run reached
+  std::optional<bool> within_limits;  // as SimulationResult::within_limits
 };
 RunSummary summarize(const SimulationResult& result, const Plant& plant, double fallback_pitch_rad);
 // The run of simulate_closed_loop(plant, controller, initial_state, options) summarized as it

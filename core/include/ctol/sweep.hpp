@@ -64,6 +64,15 @@ struct CaseOutcome {
 // errors (bad input, a bug) propagate.
 CaseOutcome run_case(const SweepCase& sweep_case);
 
+// A case on an ideal plant, and the same case on `limited`: the same aircraft and limits,
+// limited actuators without dynamics. When no evaluation of the ideal run (right-hand side or
+// output) asked for controls beyond the limits (Plant::within_limits), the limited plant lets
+// every control act unchanged, so its run would evaluate the same right-hand side at the same
+// points and give the same numbers bit for bit: its outcome is the ideal run's, classified for
+// the limited plant, and it is not flown. Otherwise both are flown. InputError for other plants.
+std::pair<CaseOutcome, CaseOutcome> run_ideal_and_limited(
+    const SweepCase& ideal, const std::shared_ptr<const Plant>& limited);
+
 // A study's integrator setting is a registered integrator's name (every run with its default
 // tolerances) or this one: per run, the fastest setting that the work-precision data shows to be
 // at least as accurate as the figures' (docs/performance.md): verner7 at rtol 10^-5.5 for

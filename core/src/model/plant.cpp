@@ -130,6 +130,13 @@ Measurement Plant::air_relative(double t, const Measurement& inertial) const {
   return air;
 }
 
+bool Plant::within_limits(const Measurement& s, const Controls& commanded) const {
+  if (!actuators_.limits || !elevator_) return false;
+  if (saturated_thrust(commanded.u_x) != commanded.u_x) return false;
+  const double wanted = elevator_->deflection(model_, s, commanded);
+  return saturated_elevator(wanted) == wanted;
+}
+
 double Plant::elevator_deflection(const Measurement& s, const Controls& u) const {
   if (!elevator_) return std::numeric_limits<double>::quiet_NaN();
   return elevator_->deflection(model_, s, u);

@@ -129,7 +129,7 @@ std::vector<double> initial_value(const Plant& plant, const Controller& controll
 // checks of the run.
 void fill_sample(const Plant& plant, const Controller& controller, const StateLayout& layout,
                  const SimulationOptions& options, double t, std::span<const double> y,
-                 std::span<double> scratch, TrajectorySample& sample) {
+                 std::span<double> scratch, TrajectorySample& sample, bool& within_limits) {
   sample.t = t;
   sample.state = as_state(y);
   sample.command = controller.command().at(t);
@@ -140,6 +140,9 @@ void fill_sample(const Plant& plant, const Controller& controller, const StateLa
     sample.demand = out.demand;
     // The elevator acts in the air the aircraft flies through.
     const Measurement acting = plant.gusts() ? air_relative_at(plant, t, measured) : measured;
+    if (options.watch_limits && within_limits) {
+      within_limits = plant.within_limits(acting, out.controls);
+    }
     sample.controls = plant.applied_controls(acting, out.controls, layout.actuator_part(y),
                                              layout.actuator_part(scratch));
     sample.elevator_rad = plant.elevator_deflection(acting, sample.controls);
@@ -179,6 +182,7 @@ using SampleSink = std::function<void(const TrajectorySample&)>;
 struct ClosedLoopOutcome {
   OdeStatistics statistics;
   std::optional<SimulationFailureReport> failure;
+  std::optional<bool> within_limits;
 };
 
 // Integrates the closed loop and hands every output sample to `keep`, in time order. A failure
@@ -193,15 +197,22 @@ ClosedLoopOutcome run_closed_loop(const Plant& plant, const Controller& controll
   const std::vector<double> y0 =
       initial_value(plant, controller, layout, initial_state, options.start_s);
 
+  bool within_limits = true;
   auto right_hand_side = [&](double t, std::span<const double> y, std::span<double> dydt) {
     const Measurement measured = measure_at(t, y);
     const ControllerOutput out = evaluate_controller(controller, layout, t, measured, y, dydt);
     if (plant.gusts()) {  // the controller measures the inertial state, the forces see the air
       const Measurement air = air_relative_at(plant, t, measured);
+      if (options.watch_limits && within_limits) {
+        within_limits = plant.within_limits(air, out.controls);
+      }
       const Controls u = plant.applied_controls(air, out.controls, layout.actuator_part(y),
                                                 layout.actuator_part(dydt));
       Eigen::Map<State>(dydt.data()) = plant.derivative(air, u);
       return;
+    }
+    if (options.watch_limits && within_limits) {
+      within_limits = plant.within_limits(measured, out.controls);
     }
     const Controls u = plant.applied_controls(measured, out.controls, layout.actuator_part(y),
                                               layout.actuator_part(dydt));
@@ -212,7 +223,7 @@ ClosedLoopOutcome run_closed_loop(const Plant& plant, const Controller& controll
   TrajectorySample sample;
   double reached = options.start_s;
   auto observer = [&](double t, std::span<const double> y) {
-    fill_sample(plant, controller, layout, options, t, y, scratch, sample);
+    fill_sample(plant, controller, layout, options, t, y, scratch, sample, within_limits);
     keep(sample);
     reached = t;
   };
@@ -226,6 +237,7 @@ ClosedLoopOutcome run_closed_loop(const Plant& plant, const Controller& controll
     if (!options.stop_at_failure) throw;
     outcome.failure = SimulationFailureReport{e.kind(), e.time_s().value_or(reached), e.what()};
   }
+  if (options.watch_limits) outcome.within_limits = within_limits;
   return outcome;
 }
 
@@ -380,6 +392,7 @@ SimulationResult simulate_closed_loop(const Plant& plant, const Controller& cont
                       [&](const TrajectorySample& s) { result.samples.push_back(s); });
   result.statistics = outcome.statistics;
   result.failure = std::move(outcome.failure);
+  result.within_limits = outcome.within_limits;
   return result;
 }
 
@@ -393,7 +406,9 @@ RunSummary simulate_summary(const Plant& plant, const Controller& controller,
                          fallback_pitch_rad);
   ClosedLoopOutcome outcome = run_closed_loop(plant, controller, initial_state, options,
                                               [&](const TrajectorySample& s) { builder.add(s); });
-  return builder.summary(std::move(outcome.failure));
+  RunSummary summary = builder.summary(std::move(outcome.failure));
+  summary.within_limits = outcome.within_limits;
+  return summary;
 }
 
 TrackingMetrics tracking_metrics(const SimulationResult& r) {
@@ -444,7 +459,10 @@ nlohmann::json to_json(const ActuatorReport& a) {
 }
 
 RunSummary summarize(const SimulationResult& r, const Plant& plant, double fallback_pitch_rad) {
-  return summary_of(r, plant.actuators().limits, fallback_pitch_rad).summary(r.failure);
+  RunSummary summary =
+      summary_of(r, plant.actuators().limits, fallback_pitch_rad).summary(r.failure);
+  summary.within_limits = r.within_limits;
+  return summary;
 }
 
 nlohmann::json to_json(const RunSummary& s) {

@@ -278,15 +278,17 @@ json EnvelopeStudy::run_case(std::size_t index) const {
     if (!feedforward) throw *picard_error;
     return make_feedforward_controller(design_, command, feedforward);
   };
-  const std::vector<std::pair<std::shared_ptr<const Plant>, bool>> plan = {
-      {ideal_, false}, {limited_, false}, {ideal_, true}, {limited_, true}};
-  for (std::size_t r = 0; r < plan.size(); ++r) {
-    options.ode = study_integrator(settings_.integrator, plan[r].second);
-    const SweepCase c{
-        plan[r].first,
-        plan[r].second ? std::function(with_feedforward) : std::function(feedback_only),
-        trim_.state, options, trim_.theta};
-    row["runs"][envelope_runs()[r]] = to_json(ctol::run_case(c));
+  // Each controller on the ideal plant, then on the limited one (envelope_runs' order); a
+  // limited run that no limit touches is the ideal one (run_ideal_and_limited).
+  for (const bool with_ff : {false, true}) {
+    options.ode = study_integrator(settings_.integrator, with_ff);
+    const SweepCase c{ideal_,
+                      with_ff ? std::function(with_feedforward) : std::function(feedback_only),
+                      trim_.state, options, trim_.theta};
+    const auto [on_ideal, on_limited] = run_ideal_and_limited(c, limited_);
+    const std::size_t first = with_ff ? 2 : 0;
+    row["runs"][envelope_runs()[first]] = to_json(on_ideal);
+    row["runs"][envelope_runs()[first + 1]] = to_json(on_limited);
   }
   return row;
 }

@@ -199,10 +199,20 @@ json RobustnessStudy::run_case(std::size_t index) const {
   SimulationOptions options;
   options.duration_s = settings_.noe.duration_s;
   for (const std::string& run : robustness_runs(settings_)) {
+    if (row["runs"].contains(run)) continue;
     options.ode = study_integrator(settings_.integrator, !run.starts_with("feedback_only"));
     const std::shared_ptr<const Controller> controller = controller_of(run);
     const SweepCase c{run.ends_with("_limited") ? limited : ideal,
                       [controller] { return controller; }, trim.state, options, trim.theta};
+    // The paper's two controllers fly the same law on both plants: a limited run that no limit
+    // touches is the ideal one (run_ideal_and_limited).
+    if (limited && run.ends_with("_ideal") && !run.starts_with("feedforward_feedback_integral")) {
+      const std::string twin = run.substr(0, run.size() - 6) + "_limited";
+      const auto [on_ideal, on_limited] = run_ideal_and_limited(c, limited);
+      row["runs"][run] = to_json(on_ideal);
+      row["runs"][twin] = to_json(on_limited);
+      continue;
+    }
     row["runs"][run] = to_json(ctol::run_case(c));
   }
   return row;

@@ -86,25 +86,16 @@ RunClass run_class_of(SimulationFailure failure) {
   return RunClass::diverged;
 }
 
-CaseOutcome run_case(const SweepCase& c) {
-  if (!c.plant || !c.controller) throw InputError("sweep case: no plant or no controller");
-  CaseOutcome outcome;
-  std::shared_ptr<const Controller> controller;
-  try {
-    controller = c.controller();
-  } catch (const InversionError& e) {
-    outcome.run_class = RunClass::inversion_failed;
-    outcome.message = e.what();
-    return outcome;
-  }
-  SimulationOptions options = c.options;
-  options.stop_at_failure = true;
-  outcome.summary =
-      simulate_summary(*c.plant, *controller, c.initial_state, options, c.fallback_pitch_rad);
+namespace {
+
+// The class of a flown run on `plant` from its summary.
+void classify(CaseOutcome& outcome, const Plant& plant) {
+  outcome.run_class = RunClass::ok;
+  outcome.message.clear();
   if (outcome.summary->failure) {
     outcome.run_class = run_class_of(outcome.summary->failure->kind);
     outcome.message = outcome.summary->failure->message;
-  } else if (c.plant->actuators().mode == ActuatorMode::limited && outcome.summary->actuators &&
+  } else if (plant.actuators().mode == ActuatorMode::limited && outcome.summary->actuators &&
              !outcome.summary->actuators->feasible) {
     const ActuatorReport& a = *outcome.summary->actuators;
     outcome.run_class = RunClass::actuator_limits_exceeded;
@@ -113,7 +104,59 @@ CaseOutcome run_case(const SweepCase& c) {
         "idle), {:.3g} s (elevator travel)",
         a.seconds_thrust_above_max, a.seconds_thrust_below_min, a.seconds_elevator_beyond_max);
   }
+}
+
+// The controller of a case, or the outcome inversion_failed when its design fails.
+std::shared_ptr<const Controller> controller_of(const SweepCase& c, CaseOutcome& outcome) {
+  if (!c.plant || !c.controller) throw InputError("sweep case: no plant or no controller");
+  try {
+    return c.controller();
+  } catch (const InversionError& e) {
+    outcome.run_class = RunClass::inversion_failed;
+    outcome.message = e.what();
+    return nullptr;
+  }
+}
+
+CaseOutcome fly(const SweepCase& c, const Controller& controller, bool watch_limits) {
+  SimulationOptions options = c.options;
+  options.stop_at_failure = true;
+  options.watch_limits = watch_limits;
+  CaseOutcome outcome;
+  outcome.summary =
+      simulate_summary(*c.plant, controller, c.initial_state, options, c.fallback_pitch_rad);
+  classify(outcome, *c.plant);
   return outcome;
+}
+
+}  // namespace
+
+CaseOutcome run_case(const SweepCase& c) {
+  CaseOutcome outcome;
+  const std::shared_ptr<const Controller> controller = controller_of(c, outcome);
+  if (!controller) return outcome;
+  return fly(c, *controller, false);
+}
+
+std::pair<CaseOutcome, CaseOutcome> run_ideal_and_limited(
+    const SweepCase& ideal, const std::shared_ptr<const Plant>& limited) {
+  if (!ideal.plant || ideal.plant->actuators().mode != ActuatorMode::ideal || !limited ||
+      limited->actuators().mode != ActuatorMode::limited || limited->actuator_state_size() != 0) {
+    throw InputError(
+        "run_ideal_and_limited: needs an ideal plant and a limited one without actuator dynamics");
+  }
+  CaseOutcome failed;
+  const std::shared_ptr<const Controller> controller = controller_of(ideal, failed);
+  if (!controller) return {failed, failed};
+  CaseOutcome first = fly(ideal, *controller, true);
+  if (first.summary->within_limits.value_or(false)) {
+    CaseOutcome same = first;  // the limited plant would have let every control act unchanged
+    classify(same, *limited);
+    return {first, same};
+  }
+  SweepCase on_limited = ideal;
+  on_limited.plant = limited;
+  return {first, fly(on_limited, *controller, false)};
 }
 
 OdeOptions study_integrator(const std::string& setting, bool with_feedforward) {
