@@ -57,6 +57,17 @@ std::string str(std::complex<double> z);
 
 // The rest is defined in care_dynamic.cpp, as it runs on dynamic types whatever the size.
 
+// InputError naming R's smallest eigenvalue (R failed its Cholesky factorisation).
+[[noreturn]] void throw_r_not_positive_definite(const ConstMatrixRef& R);
+
+// Q must be positive semidefinite (InputError), (A, B) stabilisable and (A, Q^(1/2)) detectable
+// (DesignError naming the eigenvalue of A at fault): PBH tests on the eigenvalues of A that are
+// not clearly stable, so that such a problem gets an error naming the eigenvalue rather than a
+// sign iteration that fails later. Only verdicts come out, so the fixed sizes run it on dynamic
+// types too, and Eigen's QR and symmetric eigensolver are compiled once, in care_dynamic.cpp.
+void check_stabilisable_and_detectable(const ConstMatrixRef& A, const ConstMatrixRef& B,
+                                       const ConstMatrixRef& Q);
+
 // DesignError: a Hamiltonian eigenvalue on or numerically at the imaginary axis.
 [[noreturn]] void throw_on_axis(std::complex<double> lambda, double norm_h, double tol,
                                 const std::string& why);

@@ -11,7 +11,6 @@
 #include <fmt/format.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
-#include <Eigen/QR>
 
 #include "care_internal.hpp"
 #include "ctol/errors.hpp"
@@ -27,34 +26,6 @@ constexpr int twice(int n) {
 }
 constexpr int sum(int a, int b) {
   return a == Dynamic || b == Dynamic ? Dynamic : a + b;
-}
-
-// Numerical rank by column-pivoted QR; cheap and rank-revealing enough for a PBH test.
-template <typename Mat>
-Index numerical_rank(const Mat& M) {
-  Eigen::ColPivHouseholderQR<Mat> qr(M);
-  qr.setThreshold(kRankTol);
-  return qr.rank();
-}
-
-// PBH ranks of [A - lambda I, Bn] and, if asked, [A - lambda I; Cn] (Bn, Cn already normalised).
-template <int N, int M, typename Scalar, typename MatA, typename MatB, typename MatC>
-void pbh_ranks(const MatA& A, const MatB& Bn, const MatC& Cn, Scalar lambda, double inv_scale_a,
-               bool test_obsv, Index& rank_ctrb, Index& rank_obsv) {
-  const Index n = A.rows(), m = Bn.cols();
-  using Square = Eigen::Matrix<Scalar, N, N>;
-  Square shifted = A.template cast<Scalar>();
-  shifted.diagonal().array() -= lambda;
-  shifted *= inv_scale_a;
-  Eigen::Matrix<Scalar, N, sum(N, M)> ctrb(n, n + m);
-  ctrb << shifted, Bn.template cast<Scalar>();
-  rank_ctrb = numerical_rank(ctrb);
-  rank_obsv = n;
-  if (test_obsv) {
-    Eigen::Matrix<Scalar, twice(N), N> obsv(2 * n, n);
-    obsv << shifted, Cn.template cast<Scalar>();
-    rank_obsv = numerical_rank(obsv);
-  }
 }
 
 // Operator 1-norm (max column sum): cheap, and what the sign-iteration stopping test uses.
@@ -162,13 +133,6 @@ struct CareSteps {
   using Mat2NxN = Eigen::Matrix<double, twice(N), N>;
   using VecN = Eigen::Matrix<double, N, 1>;
 
-  // A factor C with C'C = Q, and whether Q is clearly definite, in which case (A, Q^(1/2)) is
-  // observable and the detectability test can be skipped.
-  struct QFactor {
-    MatN C;
-    bool definite = false;
-  };
-
   // The balanced Hamiltonian: H = [[A, -alpha G], [-Q / alpha, -A']] stands for P / alpha.
   struct Hamiltonian {
     Mat2N H;
@@ -187,80 +151,8 @@ struct CareSteps {
   // failure here is a malformed input, reported with R's smallest eigenvalue.
   static Eigen::LLT<MatM> factor_r(const MatM& R, const ConstMatrixRef& R_in) {
     Eigen::LLT<MatM> llt(R);
-    if (llt.info() != Eigen::Success) {
-      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(R_in, Eigen::EigenvaluesOnly);
-      throw InputError(fmt::format("CARE: R is not positive definite (smallest eigenvalue {:.6g})",
-                                   es.eigenvalues()(0)));
-    }
+    if (llt.info() != Eigen::Success) throw_r_not_positive_definite(R_in);
     return llt;
-  }
-
-  // Q must be positive semidefinite; its square root C is what the detectability test needs.
-  // The common LQR case, a diagonal Q, needs no eigen-decomposition.
-  static QFactor factor_q(const MatN& Q, Index n) {
-    QFactor factor{MatN(n, n)};
-    VecN eig(n);
-    const bool diagonal = (Q.array() != 0.0).count() == (Q.diagonal().array() != 0.0).count();
-    if (diagonal) {
-      eig = Q.diagonal();
-    } else {
-      const Eigen::SelfAdjointEigenSolver<MatN> es(Q);
-      eig = es.eigenvalues();
-      factor.C = es.eigenvectors().transpose();
-    }
-    const double smallest = eig.minCoeff();
-    if (smallest < -kPsdTol * eig.cwiseAbs().maxCoeff()) {
-      throw InputError(fmt::format(
-          "CARE: Q is not positive semidefinite (smallest eigenvalue {:.6g})", smallest));
-    }
-    const VecN root = eig.cwiseMax(0.0).cwiseSqrt();
-    // sigma_min(C) / ||C||_F far above kRankTol: the stacked PBH matrix has full rank anyway.
-    factor.definite = root.minCoeff() > 1e4 * kRankTol * root.norm();
-    if (diagonal) {
-      factor.C = root.asDiagonal();
-    } else {
-      factor.C = root.asDiagonal() * factor.C;
-    }
-    return factor;
-  }
-
-  // A stabilising solution exists only if (A, B) is stabilisable and (A, Q^(1/2)) detectable.
-  // Checked first, by PBH tests on the eigenvalues of A that are not clearly stable, so that such
-  // a problem gets an error naming the eigenvalue rather than a sign iteration that fails later.
-  static void check_stabilisable_and_detectable(const MatN& A, const MatNM& B, const QFactor& q) {
-    const Index n = A.rows();
-    const Eigen::EigenSolver<MatN> es(A, false);
-    if (es.info() != Eigen::Success) throw DesignError("CARE: eigenvalues of A did not converge");
-    const double norm_a = A.norm(), norm_b = B.norm(), norm_c = q.C.norm();
-    const double inv_a = norm_a > 0.0 ? 1.0 / norm_a : 1.0;
-    const MatNM Bn = B * (norm_b > 0.0 ? 1.0 / norm_b : 1.0);
-    const MatN Cn = q.C * (norm_c > 0.0 ? 1.0 / norm_c : 1.0);
-    for (Index i = 0; i < n; ++i) {
-      const cplx lambda = es.eigenvalues()(i);
-      if (lambda.real() < -kMarginalTol * norm_a) continue;
-      if (lambda.imag() < 0.0) continue;  // its conjugate gives the same ranks
-      bool repeated = false;              // exact repeats (a Jordan block) need one test
-      for (Index j = 0; j < i; ++j) repeated = repeated || es.eigenvalues()(j) == lambda;
-      if (repeated) continue;
-      Index rank_ctrb = 0, rank_obsv = 0;
-      if (lambda.imag() == 0.0) {
-        pbh_ranks<N, M>(A, Bn, Cn, lambda.real(), inv_a, !q.definite, rank_ctrb, rank_obsv);
-      } else {
-        pbh_ranks<N, M>(A, Bn, Cn, lambda, inv_a, !q.definite, rank_ctrb, rank_obsv);
-      }
-      if (rank_ctrb < n) {
-        throw DesignError(fmt::format(
-            "CARE: (A, B) is not stabilisable: eigenvalue {} of A (Re >= 0) is uncontrollable, "
-            "rank [A - lambda I, B] = {} < {}",
-            str(lambda), rank_ctrb, n));
-      }
-      if (rank_obsv < n) {
-        throw DesignError(fmt::format(
-            "CARE: (A, Q^(1/2)) is not detectable: eigenvalue {} of A (Re >= 0) is unobservable, "
-            "rank [A - lambda I; Q^(1/2)] = {} < {}",
-            str(lambda), rank_obsv, n));
-      }
-    }
   }
 
   // Solving for P / alpha with alpha = sqrt(||Q|| / ||G||) gives G and Q equal norms in H. H stays
@@ -402,7 +294,7 @@ LqrDesign solve(const ConstMatrixRef& A_in, const ConstMatrixRef& B_in, const Co
   const typename Steps::MatM R = 0.5 * (R_in + R_in.transpose());
 
   const Eigen::LLT<typename Steps::MatM> llt = Steps::factor_r(R, R_in);
-  Steps::check_stabilisable_and_detectable(A, B, Steps::factor_q(Q, n));
+  check_stabilisable_and_detectable(A, B, Q);
   const typename Steps::MatN G = B * llt.solve(B.transpose());  // B R^-1 B'
   const typename Steps::Hamiltonian h = Steps::balanced_hamiltonian(A, G, Q);
   const typename Steps::Mat2N sign = Steps::matrix_sign(h.H, n);
