@@ -187,6 +187,30 @@ target_compile_definitions(ctol_tests PRIVATE CTOL_SOURCE_DIR="${CMAKE_CURRENT_S
                                              CTOL_BINARY_DIR="${PROJECT_BINARY_DIR}"
                                              $<$<BOOL:${CTOL_SANITIZE}>:CTOL_SANITIZED>)
 target_precompile_headers(ctol_tests PRIVATE ${CTOL_SUITE_PCH} <catch2/catch.hpp>)
+# Most of a test unit's compile time is parsing the same headers (Catch2, Eigen, fmt, JSON), so
+# the tests compile in five unity units, side by side on the cores, each well under 1 GB. Sources
+# in one unit share its anonymous namespace, so the groups keep apart the files whose helpers have
+# the same names (a clash is a compile error, never silent). A test file in no group compiles
+# alone, as test_care.cpp does (the heaviest: Eigen's solvers in double and long double).
+option(CTOL_TEST_UNITY_BUILD "Compile the tests in a few unity units" ON)
+set(CTOL_TEST_UNITY_GROUPS
+  "experiments aircraft approximate_minimum_phase calibration collocation_inversion commands control_transform"
+  "scenarios dynamics equation_slips gain_fit integral_controller methods"
+  "studies normal_form ode_verner plant preview provenance registries"
+  "reliability robust_stability scoreboard simulation specification trim"
+  "ode_integrator results_io stable_inversion sweep terrain_command terrain_registration turbulence")
+if(CTOL_TEST_UNITY_BUILD)
+  set_target_properties(ctol_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set(group 0)
+  foreach(group_names ${CTOL_TEST_UNITY_GROUPS})
+    string(REPLACE " " ";" group_names "${group_names}")
+    foreach(name ${group_names})
+      set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${name}.cpp PROPERTIES
+                                  UNITY_GROUP ctol_tests_${group})
+    endforeach()
+    math(EXPR group "${group} + 1")
+  endforeach()
+endif()
 # The experiment tests run the programs.
 add_dependencies(ctol_tests ${CTOL_EXPERIMENTS} scoreboard)
 catch_discover_tests(ctol_tests)
