@@ -6,10 +6,10 @@ set(CTOL_INSTALL_PYTHONDIR
     ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages
     CACHE STRING "Where cmake --install puts the Python package ctol (relative to the prefix)")
 
-# One unit per topic, each small, so that the slow pybind11 compiles run side by side. No LTO
-# (NO_EXTRAS): it would serialise them again at the link.
+# One source per topic. No LTO
+# (NO_EXTRAS): it would serialise the compiles again at the link.
 pybind11_add_module(ctol_python MODULE NO_EXTRAS
-  convert.cpp errors.cpp model.cpp inversion.cpp scenarios.cpp controller.cpp runs.cpp module.cpp)
+  convert.cpp errors.cpp inversion.cpp scenarios.cpp controller.cpp runs.cpp module.cpp model.cpp)
 set_target_properties(ctol_python PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CTOL_PYTHON_BUILD_DIR}/ctol
@@ -19,6 +19,13 @@ set_target_properties(ctol_python PROPERTIES
 # independent code (-fPIC) when the module is built (the compiler's default PIE is not enough).
 set_target_properties(ctol_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(ctol_python PRIVATE ctol_core fmt::fmt ctol_warnings)
+# Each unit spends most of its time on pybind11's own headers and templates, the same in every
+# unit: two unity units of four sources parse them twice instead of eight times and still run
+# side by side. model.cpp comes last, as its own array_of() would hide convert.cpp's from the
+# sources after it in a unit. The bindings are glue (the work is done in libctol_core), so -O1
+# in Release.
+set_target_properties(ctol_python PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+target_compile_options(ctol_python PRIVATE ${CTOL_SUITE_OPTIMIZATION})
 
 # The package's Python files; _locations.py tells it where the scenarios are (the source tree's
 # here, the installed ones beside the installed package).
