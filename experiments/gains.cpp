@@ -1,9 +1,10 @@
 // `make gains`: the suite's LQR gains beside the printed ones, and the nominal pitch row
 // (a42, a43, a44) that the printed gains imply (docs/reconstruction.md, Calibration targets).
 #include <fmt/format.h>
-#include <Eigen/Eigenvalues>
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "ctol/eigenvalues.hpp"
 #include "ctol/gain_fit.hpp"
 #include "ctol/provenance.hpp"
 #include "ctol/results_io.hpp"
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
     const PitchRowFit fit = fit_pitch_row_to_gains(printed, b4, start);
     // Do the printed gains stabilise the suite's own nominal system?
     const Eigen::Matrix4d closed = nominal.A - nominal.B * printed.transpose();
-    const Eigen::VectorXcd printed_poles = closed.eigenvalues();
+    const Eigen::VectorXcd printed_poles = eigenvalues(closed).values;
     double printed_max_real = -1e300;
     for (Eigen::Index i = 0; i < printed_poles.size(); ++i) {
       printed_max_real = std::max(printed_max_real, printed_poles[i].real());

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 
 #include "ctol/care.hpp"
+#include "ctol/eigenvalues.hpp"
 #include "ctol/errors.hpp"
 
 namespace {
@@ -52,7 +53,7 @@ double care_residual(const MatrixXd& A_d, const MatrixXd& B_d, const MatrixXd& Q
 }
 
 bool hurwitz(const MatrixXd& M) {
-  return (Eigen::EigenSolver<MatrixXd>(M, false).eigenvalues().real().array() < 0.0).all();
+  return (ctol::eigenvalues(M).values.real().array() < 0.0).all();
 }
 
 struct Aircraft {

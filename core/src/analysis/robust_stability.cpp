@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/care.hpp"
+#include "ctol/eigenvalues.hpp"
 #include "ctol/errors.hpp"
 
 namespace ctol {
@@ -43,7 +44,7 @@ double spectral_norm(const Eigen::Matrix4d& J) {
 }
 
 Eigen::Vector4cd sorted_eigenvalues(const Eigen::Matrix4d& M) {
-  Eigen::Vector4cd ev = Eigen::EigenSolver<Eigen::Matrix4d>(M, false).eigenvalues();
+  Eigen::Vector4cd ev = eigenvalues(M).values;
   std::sort(ev.data(), ev.data() + 4,
             [](const std::complex<double>& a, const std::complex<double>& b) {
               return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag();

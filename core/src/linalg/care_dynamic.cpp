@@ -4,6 +4,7 @@
 // translation unit (care_internal.hpp says why).
 #include "care_steps.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 
 namespace ctol::care_detail {
@@ -90,18 +91,18 @@ void check_stabilisable_and_detectable(const ConstMatrixRef& A_in, const ConstMa
   const MatrixXd A = A_in, B = B_in;
   const QFactor q = factor_q(Q_in);
   const Index n = A.rows();
-  const Eigen::EigenSolver<MatrixXd> es(A, false);
-  if (es.info() != Eigen::Success) throw DesignError("CARE: eigenvalues of A did not converge");
+  const EigenvaluesX es = eigenvalues(A);
+  if (!es.converged) throw DesignError("CARE: eigenvalues of A did not converge");
   const double norm_a = A.norm(), norm_b = B.norm(), norm_c = q.C.norm();
   const double inv_a = norm_a > 0.0 ? 1.0 / norm_a : 1.0;
   const MatrixXd Bn = B * (norm_b > 0.0 ? 1.0 / norm_b : 1.0);
   const MatrixXd Cn = q.C * (norm_c > 0.0 ? 1.0 / norm_c : 1.0);
   for (Index i = 0; i < n; ++i) {
-    const cplx lambda = es.eigenvalues()(i);
+    const cplx lambda = es.values(i);
     if (lambda.real() < -kMarginalTol * norm_a) continue;
     if (lambda.imag() < 0.0) continue;  // its conjugate gives the same ranks
     bool repeated = false;              // exact repeats (a Jordan block) need one test
-    for (Index j = 0; j < i; ++j) repeated = repeated || es.eigenvalues()(j) == lambda;
+    for (Index j = 0; j < i; ++j) repeated = repeated || es.values(j) == lambda;
     if (repeated) continue;
     Index rank_ctrb = 0, rank_obsv = 0;
     if (lambda.imag() == 0.0) {
@@ -134,9 +135,9 @@ void throw_on_axis(std::complex<double> lambda, double norm_h, double tol, const
 // Dynamic types: speed is moot on the failure path.
 void fail(const Eigen::MatrixXd& H, const std::string& what) {
   const double norm_h = H.norm();
-  Eigen::EigenSolver<Eigen::MatrixXd> es(H, false);
-  if (es.info() == Eigen::Success) {
-    const Eigen::VectorXcd& ev = es.eigenvalues();
+  const EigenvaluesX es = eigenvalues(H);
+  if (es.converged) {
+    const Eigen::VectorXcd& ev = es.values;
     Index k = 0;
     ev.real().cwiseAbs().minCoeff(&k);
     if (std::abs(ev(k).real()) <= kAxisDiagnosisTol * norm_h) {

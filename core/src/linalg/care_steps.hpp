@@ -10,9 +10,9 @@
 
 #include <fmt/format.h>
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
 #include "care_internal.hpp"
+#include "ctol/eigenvalues.hpp"
 #include "ctol/errors.hpp"
 
 namespace ctol::care_detail {
@@ -262,11 +262,11 @@ struct CareSteps {
   static Eigen::VectorXcd checked_closed_loop_eigenvalues(const MatN& A, const MatNM& B,
                                                           const Candidate& c, const Mat2N& H) {
     const Index n = A.rows();
-    const Eigen::EigenSolver<MatN> ces(A - B * c.K, false);
-    if (ces.info() != Eigen::Success) fail(H, "eigenvalues of A - B K did not converge");
+    const auto ces = eigenvalues(MatN(A - B * c.K));
+    if (!ces.converged) fail(H, "eigenvalues of A - B K did not converge");
     const double norm_h = H.norm();
     for (Index i = 0; i < n; ++i) {
-      const cplx lambda = ces.eigenvalues()(i);
+      const cplx lambda = ces.values(i);
       if (std::abs(lambda.real()) <= kAxisTol * norm_h) {
         throw_on_axis(lambda, norm_h, kAxisTol, "no stabilising solution");
       }
@@ -279,7 +279,7 @@ struct CareSteps {
       fail(H, fmt::format("relative residual {:.3g} exceeds {:.0e}", c.relative_residual,
                           kCareMaxRelativeResidual));
     }
-    return ces.eigenvalues();
+    return ces.values;
   }
 };
 
