@@ -191,12 +191,13 @@ target_precompile_headers(ctol_tests PRIVATE ${CTOL_SUITE_PCH} <catch2/catch.hpp
 # the tests compile in five unity units, side by side on the cores, each well under 1 GB. Sources
 # in one unit share its anonymous namespace, so the groups keep apart the files whose helpers have
 # the same names (a clash is a compile error, never silent). A test file in no group compiles
-# alone, as test_care.cpp does (the heaviest: Eigen's solvers in double and long double).
+# alone, as test_care.cpp (Eigen's solvers in double and long double) and test_normal_form.cpp
+# do: each is heavy enough to push a unit past 1 GB.
 option(CTOL_TEST_UNITY_BUILD "Compile the tests in a few unity units" ON)
 set(CTOL_TEST_UNITY_GROUPS
   "experiments aircraft approximate_minimum_phase calibration collocation_inversion commands control_transform"
   "scenarios dynamics equation_slips gain_fit integral_controller methods"
-  "studies normal_form ode_verner plant preview provenance registries"
+  "studies ode_verner plant preview provenance registries"
   "reliability robust_stability scoreboard simulation specification trim"
   "ode_integrator results_io stable_inversion sweep terrain_command terrain_registration turbulence")
 if(CTOL_TEST_UNITY_BUILD)
