@@ -180,15 +180,20 @@ file(GLOB CTOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/
 add_library(ctol_test_main OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/tests/main.cpp)
 target_link_libraries(ctol_test_main PRIVATE Catch2::Catch2 ctol_warnings)
 target_compile_options(ctol_test_main PRIVATE $<$<CONFIG:Release>:-O0>)
-add_executable(ctol_tests ${CTOL_TEST_SOURCES} $<TARGET_OBJECTS:ctol_test_main>)
+# The test sources are an object library of their own: its compiles wait for nothing, while the
+# link of ctol_tests waits for the programs the experiment tests run (add_dependencies below),
+# which would otherwise hold back every test compile until the last experiment is linked.
+add_library(ctol_test_objects OBJECT ${CTOL_TEST_SOURCES})
+target_link_libraries(ctol_test_objects PRIVATE ctol::core Catch2::Catch2 fmt::fmt ctol_warnings)
+add_executable(ctol_tests $<TARGET_OBJECTS:ctol_test_objects> $<TARGET_OBJECTS:ctol_test_main>)
 target_link_libraries(ctol_tests PRIVATE ctol::core Catch2::Catch2 fmt::fmt ctol_warnings)
-target_compile_options(ctol_tests PRIVATE ${CTOL_SUITE_OPTIMIZATION})
-target_compile_definitions(ctol_tests PRIVATE CTOL_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+target_compile_options(ctol_test_objects PRIVATE ${CTOL_SUITE_OPTIMIZATION})
+target_compile_definitions(ctol_test_objects PRIVATE CTOL_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                                              CTOL_BINARY_DIR="${PROJECT_BINARY_DIR}"
                                              $<$<BOOL:${CTOL_SANITIZE}>:CTOL_SANITIZED>)
-target_precompile_headers(ctol_tests PRIVATE ${CTOL_SUITE_PCH} <catch2/catch.hpp>)
+target_precompile_headers(ctol_test_objects PRIVATE ${CTOL_SUITE_PCH} <catch2/catch.hpp>)
 # Most of a test unit's compile time is parsing the same headers (Catch2, Eigen, fmt, JSON), so
-# the tests compile in five unity units, side by side on the cores, each well under 1 GB. Sources
+# the tests compile in five unity units, side by side on the cores, each under 1 GB. Sources
 # in one unit share its anonymous namespace, so the groups keep apart the files whose helpers have
 # the same names (a clash is a compile error, never silent). A test file in no group compiles
 # alone, as test_care.cpp (Eigen's solvers in double and long double) and test_normal_form.cpp
@@ -201,7 +206,7 @@ set(CTOL_TEST_UNITY_GROUPS
   "reliability robust_stability scoreboard simulation specification trim"
   "ode_integrator results_io stable_inversion sweep terrain_command terrain_registration turbulence")
 if(CTOL_TEST_UNITY_BUILD)
-  set_target_properties(ctol_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set_target_properties(ctol_test_objects PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
   set(group 0)
   foreach(group_names ${CTOL_TEST_UNITY_GROUPS})
     string(REPLACE " " ";" group_names "${group_names}")
@@ -349,7 +354,8 @@ if(MPI_CXX_FOUND)
   target_link_libraries(envelope PRIVATE ctol_sweep_mpi)
   target_link_libraries(robustness PRIVATE ctol_sweep_mpi)
   target_link_libraries(turbulence PRIVATE ctol_sweep_mpi)
-  target_compile_definitions(ctol_tests PRIVATE CTOL_HAVE_MPI CTOL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  target_compile_definitions(ctol_test_objects PRIVATE CTOL_HAVE_MPI
+                                                       CTOL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
 
 # ---- the Python module ctol (docs/python.md): when pybind11 and the Python headers are found --
