@@ -78,6 +78,14 @@ QFactor factor_q(const MatrixXd& Q) {
   return factor;
 }
 
+// The aircraft's size on fixed types, as design_lqr's hot path (the pitch loop) runs this check
+// at every design; both instantiations are compiled once, in eigenvalues.cpp.
+EigenvaluesX eigenvalues_of(const MatrixXd& A) {
+  if (A.rows() != 4) return eigenvalues(A);
+  const Eigenvalues4 fixed = eigenvalues(Eigen::Matrix4d(A));
+  return EigenvaluesX{fixed.values, fixed.converged};
+}
+
 }  // namespace
 
 void throw_r_not_positive_definite(const ConstMatrixRef& R) {
@@ -91,7 +99,7 @@ void check_stabilisable_and_detectable(const ConstMatrixRef& A_in, const ConstMa
   const MatrixXd A = A_in, B = B_in;
   const QFactor q = factor_q(Q_in);
   const Index n = A.rows();
-  const EigenvaluesX es = eigenvalues(A);
+  const EigenvaluesX es = eigenvalues_of(A);
   if (!es.converged) throw DesignError("CARE: eigenvalues of A did not converge");
   const double norm_a = A.norm(), norm_b = B.norm(), norm_c = q.C.norm();
   const double inv_a = norm_a > 0.0 ? 1.0 / norm_a : 1.0;
