@@ -220,6 +220,11 @@ TEST_CASE("sweep: a limited run that no limit touches is the ideal one, bit for 
     const auto lagging = std::make_shared<const Plant>(
         aircraft, Actuators{ActuatorMode::limited, dc8_actuator_limits(), true});
     CHECK_THROWS_AS(run_ideal_and_limited(c, lagging), InputError);
+    ActuatorLimits other = dc8_actuator_limits();
+    other.elevator_max_rad *= 0.5;
+    const auto narrower =
+        std::make_shared<const Plant>(aircraft, Actuators{ActuatorMode::limited, other});
+    CHECK_THROWS_AS(run_ideal_and_limited(c, narrower), InputError);
   }
 }
 

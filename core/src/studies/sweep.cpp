@@ -145,6 +145,11 @@ std::pair<CaseOutcome, CaseOutcome> run_ideal_and_limited(
     throw InputError(
         "run_ideal_and_limited: needs an ideal plant and a limited one without actuator dynamics");
   }
+  // The ideal run watches the limits the limited plant would clamp at: they must be the same.
+  const std::optional<ActuatorLimits>& watched = ideal.plant->actuators().limits;
+  if (watched && to_json(*watched) != to_json(*limited->actuators().limits)) {
+    throw InputError("run_ideal_and_limited: the two plants have different actuator limits");
+  }
   CaseOutcome failed;
   const std::shared_ptr<const Controller> controller = controller_of(ideal, failed);
   if (!controller) return {failed, failed};
