@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "ode_integrator_internal.hpp"
 
@@ -247,47 +248,73 @@ class ExplicitRungeKutta {
     return limit_step(std::min({100.0 * h0, h1, interval}));
   }
 
-  // target = y_ + h sum_j a[s][j] k_j over the stages before s.
-  void stage_state(int s, double h, Vector& target) const {
-    target = y_;
-    for (int j = 0; j < s; ++j) {
-      if (Tableau::a[s][j] != 0.0) target.noalias() += (h * Tableau::a[s][j]) * k_[j];
+  // target = start + sum_{j < count} (h w(j)) k_j, skipping the zero weights, in the order of j
+  // (so every stage sum keeps its bits). The indices are constants: the sum is unrolled, the
+  // zero terms vanish at compile time, and for the fixed size it stays in registers and is
+  // stored once.
+  template <int count, class Weight>
+  [[gnu::flatten]] void weighted_sum(const Vector& start, double h, Weight w,
+                                     Vector& target) const {
+    auto add_terms = [&](Vector& sum) {
+      [&]<int... j>(std::integer_sequence<int, j...>) {
+        ((w(j) != 0.0 ? void(sum.noalias() += (h * w(j)) * k_[j]) : void()), ...);
+      }
+      (std::make_integer_sequence<int, count>{});
+    };
+    if constexpr (N == Eigen::Dynamic) {
+      target = start;
+      add_terms(target);
+    } else {
+      Vector sum = start;
+      add_terms(sum);
+      target = sum;
     }
+  }
+
+  // target = y_ + h sum_j a[s][j] k_j over the stages before s.
+  template <int s>
+  void stage_state(double h, Vector& target) const {
+    weighted_sum<s>(
+        y_, h, [](int j) { return Tableau::a[s][j]; }, target);
+  }
+
+  // Stages first .. last - 1: the state of each, then f there into k_[s].
+  template <int first, int last>
+  void compute_stage_range(double h) {
+    [&]<int... i>(std::integer_sequence<int, i...>) {
+      ((stage_state<first + i>(h, work_),
+        evaluate(t_ + Tableau::c[first + i] * h, work_, k_[first + i])),
+       ...);
+    }
+    (std::make_integer_sequence<int, last - first>{});
   }
 
   // Stages 2..stages and the solution y_new_ = y_ + h sum b_j k_j.
   void compute_stages(double h) {
-    for (int s = 1; s < stages; ++s) {
-      stage_state(s, h, work_);
-      evaluate(t_ + Tableau::c[s] * h, work_, k_[s]);
-    }
-    stage_state(stages, h, y_new_);
+    compute_stage_range<1, stages>(h);
+    stage_state<stages>(h, y_new_);
   }
 
   // The weighted RMS norm of the difference of the two solutions.
   double error_norm(double h) const {
     const double rtol = options_.relative_tolerance, atol = options_.absolute_tolerance;
     const Vector scale = (y_.cwiseAbs().cwiseMax(y_new_.cwiseAbs()) * rtol).array() + atol;
-    Vector error = Vector::Zero(n_);
-    for (int j = 0; j < stages; ++j) {
-      if (Tableau::e[j] != 0.0) error.noalias() += (h * Tableau::e[j]) * k_[j];
-    }
+    Vector error;
+    weighted_sum<stages>(
+        Vector::Zero(n_), h, [](int j) { return Tableau::e[j]; }, error);
     return std::sqrt(error.cwiseQuotient(scale).squaredNorm() / static_cast<double>(n_));
   }
 
   // The extra stages and the coefficients of the interpolant of the last step (k_[stages] is f
   // at its end).
   void prepare_dense_output(double h) {
-    for (int s = stages + 1; s < Tableau::all_stages; ++s) {
-      stage_state(s, h, work_);
-      evaluate(t_ + Tableau::c[s] * h, work_, k_[s]);
+    compute_stage_range<stages + 1, Tableau::all_stages>(h);
+    [&]<int... p>(std::integer_sequence<int, p...>) {
+      (weighted_sum<Tableau::all_stages>(
+           Vector::Zero(n_), h, [](int j) { return Tableau::dense[p][j]; }, dense_[p]),
+       ...);
     }
-    for (int p = 0; p < Tableau::dense_degree; ++p) {
-      dense_[p].setZero(n_);
-      for (int j = 0; j < Tableau::all_stages; ++j) {
-        if (Tableau::dense[p][j] != 0.0) dense_[p].noalias() += (h * Tableau::dense[p][j]) * k_[j];
-      }
-    }
+    (std::make_integer_sequence<int, Tableau::dense_degree>{});
   }
 
   // y at t_ + x h, 0 < x < 1: y_ + x (D0 + x (D1 + ... + x D6)).
