@@ -2,7 +2,9 @@
 // the linear saddle for the nonlinear remainder of the one before, the stable mode forward and
 // the unstable mode backward. What depends on the grid alone (the decay factors, the quadrature
 // weights) is computed once per inversion; each pass pays F at the nodes, the remainder, one
-// quadrature per interval and mode, and the two recurrences.
+// quadrature per interval and mode, and the two recurrences. The arrays are allocated once per
+// inversion, in storage from the thread's pool (scratch_buffers.hpp); no pass allocates but for
+// the history's entry.
 #include "picard_on_grid.hpp"
 
 #include <algorithm>
@@ -12,6 +14,7 @@
 
 #include "ctol/errors.hpp"
 #include "inversion_history.hpp"
+#include "scratch_buffers.hpp"
 
 namespace ctol {
 
@@ -171,10 +174,10 @@ class NoncausalKernel {
       : split_(d),
         stable_(split_.ls, grid, stencil_points),
         unstable_(split_.lu, grid, stencil_points),
-        w_s_(grid.t.size()),
-        w_u_(grid.t.size()),
-        integral_s_(grid.t.size() - 1),
-        integral_u_(grid.t.size() - 1) {
+        w_s_(ScratchVector<double>::zeroed(grid.t.size())),
+        w_u_(ScratchVector<double>::zeroed(grid.t.size())),
+        integral_s_(ScratchVector<double>::zeroed(grid.t.size() - 1)),
+        integral_u_(ScratchVector<double>::zeroed(grid.t.size() - 1)) {
     // set_linearisation makes ls < 0 < lu: the stable mode runs forward, the unstable backward.
     if (!stable_.forward() || unstable_.forward()) {
       throw InversionError("stable inversion: the linearisation is not a saddle",
@@ -183,8 +186,8 @@ class NoncausalKernel {
     std::size_t longest = 0;
     for (std::size_t k = 0; k + 1 < grid.knot_index.size(); ++k)
       longest = std::max(longest, grid.knot_index[k + 1] - grid.knot_index[k]);
-    rho_s_.resize(longest + 1);
-    rho_u_.resize(longest + 1);
+    rho_s_ = ScratchVector<double>::zeroed(longest + 1);
+    rho_u_ = ScratchVector<double>::zeroed(longest + 1);
   }
 
   const ModalSplit& split() const { return split_; }
@@ -278,7 +281,7 @@ class NoncausalKernel {
 
   ModalSplit split_;
   ModeKernel stable_, unstable_;
-  std::vector<double> rho_s_, rho_u_, w_s_, w_u_, integral_s_, integral_u_;
+  ScratchVector<double> rho_s_, rho_u_, w_s_, w_u_, integral_s_, integral_u_;
 };
 
 void check_picard_options(const InversionOptions& options) {
@@ -307,6 +310,11 @@ BoundedSolution picard_on_grid(const SaddleDynamics& d, InversionGrid grid, doub
   solution.grid = std::move(grid);
   const std::size_t n = solution.grid.t.size();
   NoncausalKernel kernel(d, solution.grid, options.stencil_points);
+  // The result's storage from the pool: pages touched already (scratch_buffers.hpp).
+  solution.theta = take_scratch<double>(n);
+  solution.theta_dot = take_scratch<double>(n);
+  solution.theta_ddot_right = take_scratch<double>(n);
+  solution.theta_ddot_left = take_scratch<double>(n);
   solution.theta.assign(n, kernel.split().theta0);
   solution.theta_dot.assign(n, 0.0);
   GridSecondDerivatives second_derivatives(d, solution.grid);

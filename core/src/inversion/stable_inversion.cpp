@@ -18,6 +18,7 @@
 #include "ctol/errors.hpp"
 #include "ctol/normal_form.hpp"
 #include "picard_on_grid.hpp"
+#include "scratch_buffers.hpp"
 
 namespace ctol {
 
@@ -139,8 +140,8 @@ class PointwiseEvaluation final : public SaddleDynamics::PointEvaluation {
 
  private:
   const SaddleDynamics& dynamics_;
-  std::vector<double> t_;
-  std::vector<int> side_;
+  ScratchVector<double> t_;
+  ScratchVector<int> side_;
 };
 
 // The printed quadratic (14) (slip quadratic_14): the command and its flight path per point,
@@ -196,8 +197,8 @@ class PrintedQuadraticEvaluation final : public SaddleDynamics::PointEvaluation 
     bool valid = false;
   };
   const InternalDynamics& dynamics_;
-  std::vector<double> t_;
-  std::vector<int> side_;
+  ScratchVector<double> t_;
+  ScratchVector<int> side_;
   std::vector<Point> points_;
 };
 
@@ -211,9 +212,16 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
  public:
   CommandPathEvaluation(const InternalDynamics& dynamics, std::vector<double> t,
                         std::vector<int> side)
-      : PointEvaluation(t.size()), dynamics_(dynamics), t_(std::move(t)), side_(std::move(side)) {
-    for (std::vector<double>* v : {&gamma_, &v_, &k_, &normal_, &C_, &lift_gamma_})
-      v->reserve(size());
+      : PointEvaluation(t.size()),
+        dynamics_(dynamics),
+        t_(std::move(t)),
+        side_(std::move(side)),
+        gamma_(ScratchVector<double>::with_capacity(size())),
+        v_(ScratchVector<double>::with_capacity(size())),
+        k_(ScratchVector<double>::with_capacity(size())),
+        normal_(ScratchVector<double>::with_capacity(size())),
+        C_(ScratchVector<double>::with_capacity(size())),
+        lift_gamma_(ScratchVector<double>::with_capacity(size())) {
     const double g = dynamics.model().g;
     FlightPath path;  // of the point before: level flight repeats it node after node
     double x_dot = std::numeric_limits<double>::quiet_NaN(), z_dot = x_dot;
@@ -368,10 +376,10 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
   }
 
   const InternalDynamics& dynamics_;
-  std::vector<double> t_;
-  std::vector<int> side_;
+  ScratchVector<double> t_;
+  ScratchVector<int> side_;
   // Per point: gamma, v, K3/v^2, N, C = k N^2 + a_d v^2 + T, K1 cos(gamma).
-  std::vector<double> gamma_, v_, k_, normal_, C_, lift_gamma_;
+  ScratchVector<double> gamma_, v_, k_, normal_, C_, lift_gamma_;
   Block block_;
 };
 
@@ -410,15 +418,23 @@ InversionGrid make_inversion_grid(double start, double end, const std::vector<do
     if (b > start && b < end) knots.push_back(b);
   }
   knots.push_back(end);
+  std::vector<long> steps(knots.size() - 1);
+  std::size_t size = 1;
+  for (std::size_t k = 1; k < knots.size(); ++k) {
+    const double length = knots[k] - knots[k - 1];
+    steps[k - 1] = std::max<long>(1, std::lround(std::ceil(length / step_s - 1e-9)));
+    size += static_cast<std::size_t>(steps[k - 1]);
+  }
   InversionGrid grid;
-  grid.t.reserve(static_cast<std::size_t>(nodes) + knots.size());  // at most one more per segment
+  grid.t = take_scratch<double>(size);  // the caller's: storage the inversions' pool had
   grid.t.push_back(start);
   grid.knot_index.push_back(0);
   for (std::size_t k = 1; k < knots.size(); ++k) {
     const double length = knots[k] - knots[k - 1];
-    const auto steps = std::max<long>(1, std::lround(std::ceil(length / step_s - 1e-9)));
-    const double h = length / static_cast<double>(steps);
-    for (long i = 1; i < steps; ++i) grid.t.push_back(knots[k - 1] + static_cast<double>(i) * h);
+    const double h = length / static_cast<double>(steps[k - 1]);
+    const long segment_steps = steps[k - 1];
+    for (long i = 1; i < segment_steps; ++i)
+      grid.t.push_back(knots[k - 1] + static_cast<double>(i) * h);
     grid.t.push_back(knots[k]);
     grid.knot_index.push_back(grid.t.size() - 1);
   }
@@ -445,8 +461,12 @@ InversionGrid inversion_grid_for(const SaddleDynamics& d, double step_s,
   return make_inversion_grid(first - horizon.before_s, last + horizon.after_s, breakpoints, step_s);
 }
 
-GridSecondDerivatives::GridSecondDerivatives(const SaddleDynamics& d, const InversionGrid& grid)
-    : nodes_(d.at_points(grid.t, std::vector<int>(grid.t.size(), +1))) {
+GridSecondDerivatives::GridSecondDerivatives(const SaddleDynamics& d, const InversionGrid& grid) {
+  std::vector<double> nodes = take_scratch<double>(grid.t.size());
+  nodes.assign(grid.t.begin(), grid.t.end());
+  std::vector<int> right = take_scratch<int>(grid.t.size());
+  right.assign(grid.t.size(), +1);
+  nodes_ = d.at_points(std::move(nodes), std::move(right));
   std::vector<double> t;
   for (std::size_t k = 1; k + 1 < grid.knot_index.size(); ++k) {
     knots_.push_back(grid.knot_index[k]);
@@ -470,7 +490,7 @@ void GridSecondDerivatives::evaluate(BoundedSolution& s) {
 
 void GridSecondDerivatives::fill(BoundedSolution& s) {
   evaluate(s);
-  s.theta_ddot_left = s.theta_ddot_right;
+  s.theta_ddot_left.assign(s.theta_ddot_right.begin(), s.theta_ddot_right.end());
   for (std::size_t k = 0; k < knots_.size(); ++k) s.theta_ddot_left[knots_[k]] = knot_values_[k];
 }
 
