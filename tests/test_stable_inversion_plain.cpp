@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <thread>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -13,6 +14,8 @@
 #include "ctol/errors.hpp"
 #include "ctol/preview_inversion.hpp"
 #include "ctol/stable_inversion.hpp"
+// The inversion layer's private pool of scratch buffers, tested here on its own.
+#include "../core/src/inversion/scratch_buffers.hpp"
 
 using namespace ctol;
 
@@ -177,4 +180,154 @@ TEST_CASE("stable inversion: windows and short segments equal the plain formulat
                             {-0.5, 0.0, 0.013, 4.0});
   const BoundedSolution linear = invert_picard(saddle, options);
   check_same(linear, plain_picard(saddle, linear.grid, 0.0, options));
+}
+
+namespace {
+
+// The same result to the bit: grid, every array on every node, every update.
+void check_identical(const BoundedSolution& a, const BoundedSolution& b) {
+  REQUIRE(a.grid.t == b.grid.t);
+  CHECK(a.grid.knot_index == b.grid.knot_index);
+  CHECK(a.theta == b.theta);
+  CHECK(a.theta_dot == b.theta_dot);
+  CHECK(a.theta_ddot_left == b.theta_ddot_left);
+  CHECK(a.theta_ddot_right == b.theta_ddot_right);
+  REQUIRE(a.history.size() == b.history.size());
+  for (std::size_t k = 0; k < a.history.size(); ++k) {
+    CHECK(a.history[k].update_rad == b.history[k].update_rad);
+    CHECK(a.history[k].residual_41 == b.history[k].residual_41);
+  }
+}
+
+// `invert` run in a thread of its own, whose scratch pool is empty: a fresh run.
+template <class Inversion>
+BoundedSolution in_new_thread(const Inversion& invert) {
+  BoundedSolution result;
+  std::thread([&] { result = invert(); }).join();
+  return result;
+}
+
+std::shared_ptr<const InternalDynamics> noe_dynamics(double duration_s) {
+  return std::make_shared<const InternalDynamics>(
+      scale(dc8_default()),
+      std::make_shared<const NoeManeuver>(NoeParameters{.duration_s = duration_s}), 130.0);
+}
+
+}  // namespace
+
+// The buffers an inversion keeps for the next one in its thread carry nothing over: after
+// longer and shorter inversions, a failed one and a preview window, each result is the one a
+// fresh thread computes.
+TEST_CASE("stable inversion: inversions one after the other in a thread equal fresh runs",
+          "[stable_inversion]") {
+  const auto short_noe = noe_dynamics(60.0), long_noe = noe_dynamics(180.0);
+  InversionOptions fine, coarse;
+  fine.step_s = 0.007;
+  coarse.step_s = 0.013;
+  coarse.stencil_points = 4;
+  const auto short_fine = [&] { return invert_picard(*short_noe, fine); };
+  const auto long_coarse = [&] { return invert_picard(*long_noe, coarse); };
+  const auto long_default = [&] { return invert_picard(*long_noe); };
+  const auto window = [&] { return invert_window(*long_noe, 170.0, 20.0, 1e-3, coarse); };
+  const BoundedSolution fresh_short = in_new_thread(short_fine);
+  const BoundedSolution fresh_long = in_new_thread(long_coarse);
+  const BoundedSolution fresh_default = in_new_thread(long_default);
+  const BoundedSolution fresh_window = in_new_thread(window);
+  REQUIRE(fresh_short.grid.t.size() != fresh_long.grid.t.size());
+  REQUIRE(fresh_long.grid.t.size() != fresh_default.grid.t.size());
+
+  const BoundedSolution first = long_default();  // the largest grid first: larger buffers kept
+  check_identical(first, fresh_default);
+  check_identical(short_fine(), fresh_short);
+  check_identical(long_coarse(), fresh_long);
+  // A failed inversion gives its buffers back in the middle of its iteration.
+  const InternalDynamics too_aggressive(
+      scale(dc8_default()),
+      std::make_shared<const NoeManeuver>(NoeParameters{.height_m = 20000.0, .duration_s = 30.0}),
+      130.0);
+  CHECK_THROWS_AS(invert_picard(too_aggressive), InversionError);
+  check_identical(window(), fresh_window);
+  check_identical(short_fine(), fresh_short);
+  check_identical(long_default(), fresh_default);
+  // And the fresh runs are the plain formulation's.
+  check_same(fresh_short, plain_picard(*short_noe, fresh_short.grid, 0.0, fine));
+}
+
+TEST_CASE("inversion scratch pool: storage given back serves the next request in its thread",
+          "[stable_inversion]") {
+  std::thread([] {
+    std::vector<double> a = take_scratch<double>(5000);
+    const double* storage = a.data();
+    a.assign(5000, 1.0);
+    give_back_scratch(a);
+    CHECK(a.empty());
+    CHECK(scratch_pool_contents().buffers == 1);
+    CHECK(scratch_pool_contents().bytes == 5000 * sizeof(double));
+    // Not for a request of less than half its size, nor for a larger one.
+    CHECK(take_scratch<double>(2000).data() != storage);
+    CHECK(take_scratch<double>(5001).data() != storage);
+    // Given out empty, whatever it held.
+    std::vector<double> b = take_scratch<double>(4000);
+    CHECK(b.data() == storage);
+    CHECK(b.empty());
+    CHECK(b.capacity() >= 4000);
+    CHECK(scratch_pool_contents().buffers == 0);
+    give_back_scratch(b);
+    // Another thread has a pool of its own.
+    std::thread([] { CHECK(scratch_pool_contents().buffers == 0); }).join();
+    // Small buffers are not kept.
+    std::vector<int> small = take_scratch<int>(scratch_smallest_kept - 1);
+    small.resize(10);
+    give_back_scratch(small);
+    CHECK(scratch_pool_contents().buffers == 1);
+  }).join();
+}
+
+TEST_CASE("inversion scratch pool: what a thread keeps is bounded, the larger buffers first",
+          "[stable_inversion]") {
+  std::thread([] {
+    const std::size_t large = scratch_kept_bytes / sizeof(double) / 4;  // a quarter of the bound
+    for (int i = 0; i < 4; ++i) {
+      std::vector<double> v = take_scratch<double>(large);
+      v.resize(large);
+      give_back_scratch(v);
+    }
+    // Four quarters: a fifth buffer would pass the bound; each is taken and given back in turn
+    // above, so the pool holds one.
+    CHECK(scratch_pool_contents().buffers == 1);
+    std::vector<std::vector<double>> held;
+    for (int i = 0; i < 5; ++i) held.push_back(take_scratch<double>(large));
+    for (std::vector<double>& v : held) give_back_scratch(v);
+    CHECK(scratch_pool_contents().buffers == 4);
+    CHECK(scratch_pool_contents().bytes <= scratch_kept_bytes);
+    // A smaller buffer does not displace them, a larger one displaces as many as it needs, and
+    // a buffer above the bound is never kept.
+    std::vector<double> small = take_scratch<double>(1000);
+    give_back_scratch(small);
+    CHECK(scratch_pool_contents().buffers == 4);
+    std::vector<double> larger = take_scratch<double>(large + large / 2);
+    give_back_scratch(larger);
+    CHECK(scratch_pool_contents().buffers == 3);
+    CHECK(scratch_pool_contents().bytes == (3 * large + large / 2) * sizeof(double));
+    std::vector<double> huge = take_scratch<double>(scratch_kept_bytes / sizeof(double) + 1);
+    give_back_scratch(huge);
+    CHECK(scratch_pool_contents().buffers == 3);
+  }).join();
+}
+
+TEST_CASE("inversion scratch pool: an inversion takes back what the one before kept",
+          "[stable_inversion]") {
+  std::thread([] {
+    const InternalDynamics d(scale(dc8_default()), std::make_shared<const NoeManeuver>(), 130.0);
+    const BoundedSolution first = invert_picard(d);
+    const ScratchPoolContents kept = scratch_pool_contents();
+    // The prepared points, both modes, their remainders and quadratures: about a dozen arrays
+    // of the grid's size.
+    CHECK(kept.buffers >= 10);
+    CHECK(kept.bytes >= 10 * first.grid.t.size() * sizeof(int));
+    CHECK(kept.bytes <= 16 * first.grid.t.size() * sizeof(double));
+    const BoundedSolution second = invert_picard(d);
+    CHECK(scratch_pool_contents().buffers == kept.buffers);
+    CHECK(scratch_pool_contents().bytes == kept.bytes);
+  }).join();
 }
