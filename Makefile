@@ -103,11 +103,17 @@ check: build
 BENCH_FLAGS ?= --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true \
                --benchmark_report_aggregates_only=true --benchmark_min_time=0.2
 
+# The timed programs run on one CPU (BENCH_CPU, `taskset`): on a shared virtual machine the CPUs'
+# speeds can differ by a third, so a process moved between them, or the two sides of the SciPy
+# comparison run on different ones, would mix those speeds into one table.
+BENCH_CPU ?= 0
+PIN := $(if $(shell command -v taskset),taskset -c $(BENCH_CPU),)
+
 bench: build
 	@mkdir -p $(RESULTS) $(FIGURES)
 	@uptime
-	$(BUILD)/ctol_bench $(BENCH_FLAGS) --benchmark_out=$(RESULTS)/bench.json --benchmark_out_format=json
-	$(BUILD)/ctol_work_precision $(RESULTS) 5
+	$(PIN) $(BUILD)/ctol_bench $(BENCH_FLAGS) --benchmark_out=$(RESULTS)/bench.json --benchmark_out_format=json
+	$(PIN) $(BUILD)/ctol_work_precision $(RESULTS) 5
 	$(GNUPLOT) bench/work_precision.gp
 	@uptime
 
@@ -120,9 +126,9 @@ bench-peer: build
 	@mkdir -p $(RESULTS)/peer
 	@uptime
 	$(BUILD)/ctol_peer_values $(RESULTS)/peer
-	$(BUILD)/ctol_bench --benchmark_filter='$(PEER_FILTER)' $(BENCH_FLAGS) \
+	$(PIN) $(BUILD)/ctol_bench --benchmark_filter='$(PEER_FILTER)' $(BENCH_FLAGS) \
 	  --benchmark_out=$(RESULTS)/peer/bench_cpp.json --benchmark_out_format=json
-	/usr/bin/python3 bench/peer/peer.py --inputs $(RESULTS)/peer/peer_inputs.json \
+	$(PIN) /usr/bin/python3 bench/peer/peer.py --inputs $(RESULTS)/peer/peer_inputs.json \
 	  --reference $(RESULTS)/peer/peer_reference_feedback_only.csv \
 	  --cpp $(RESULTS)/peer/bench_cpp.json --out $(RESULTS)/bench_peer.json
 	@uptime
