@@ -106,8 +106,9 @@ BENCH_FLAGS ?= --benchmark_repetitions=5 --benchmark_enable_random_interleaving=
 # The timed programs run on one CPU (BENCH_CPU, `taskset`): on a shared virtual machine the CPUs'
 # speeds can differ by a third, so a process moved between them, or the two sides of the SciPy
 # comparison run on different ones, would mix those speeds into one table.
-BENCH_CPU ?= 0
-PIN := $(if $(shell command -v taskset),taskset -c $(BENCH_CPU),)
+# The default is the first CPU this process may run on ("pid N's current affinity list: 0,1").
+BENCH_CPU ?= $(shell taskset -pc $$$$ 2>/dev/null | sed 's/.*: *//; s/[-,].*//')
+PIN := $(if $(and $(BENCH_CPU),$(shell command -v taskset)),taskset -c $(BENCH_CPU),)
 
 bench: build
 	@mkdir -p $(RESULTS) $(FIGURES)
