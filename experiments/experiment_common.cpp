@@ -168,10 +168,16 @@ CLI::Option* add_integrator_options(CLI::App& app, std::string& name, bool per_r
       [per_run_choice] {
         fmt::print("{}", describe_registry(IntegratorRegistry::instance()));
         if (per_run_choice) {
+          const OdeOptions feedback_only =
+              study_integrator(std::string(fastest_equal_accuracy), false);
+          const OdeOptions with_feedforward =
+              study_integrator(std::string(fastest_equal_accuracy), true);
           fmt::print(
               "{}\n  per run, the fastest setting at least as accurate as the figures': "
-              "verner7 at rtol 10^-5.5 without a feedforward, cvode_adams with one\n",
-              fastest_equal_accuracy);
+              "{} at rtol {:.3g} without a feedforward, {} at rtol {:.3g} with one\n",
+              fastest_equal_accuracy, integrator_name(feedback_only),
+              feedback_only.relative_tolerance, integrator_name(with_feedforward),
+              with_feedforward.relative_tolerance);
         }
         throw CLI::Success();
       },

@@ -22,6 +22,8 @@ struct ActuatorLimits {
   double engine_time_constant_s = 0.0;    // u_x' = (u_x,commanded - u_x) / tau
   double elevator_time_constant_s = 0.0;  // delta_e' = (delta_e,commanded - delta_e) / tau, ...
   double elevator_rate_max_radps = 0.0;   // ... clipped to |delta_e'| <= this
+
+  bool operator==(const ActuatorLimits&) const = default;
 };
 
 // Throws InputError naming the field of a limit that is not positive (or, for the minimum

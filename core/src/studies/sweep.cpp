@@ -147,7 +147,7 @@ std::pair<CaseOutcome, CaseOutcome> run_ideal_and_limited(
   }
   // The ideal run watches the limits the limited plant would clamp at: they must be the same.
   const std::optional<ActuatorLimits>& watched = ideal.plant->actuators().limits;
-  if (watched && to_json(*watched) != to_json(*limited->actuators().limits)) {
+  if (watched && watched != limited->actuators().limits) {
     throw InputError("run_ideal_and_limited: the two plants have different actuator limits");
   }
   CaseOutcome failed;
