@@ -76,9 +76,9 @@ inline int launcher_rank() {
   return 0;
 }
 
-// Parses the command line. nullopt: go on and run. Otherwise the exit code: 0 after --help, 2
-// after a bad command line (unknown option, bad value, a bad --shard or --threads), which is
-// reported as one line on stderr.
+// Parses the command line. nullopt: go on and run. Otherwise the exit code: 0 after --help or a
+// listing flag (--list-integrators), 2 after a bad command line (unknown option, bad value, a bad
+// --shard or --threads), which is reported as one line on stderr.
 inline std::optional<int> parse_sweep_command_line(int argc, char** argv, CLI::App& app,
                                                    SweepCommandLine& sweep) {
   std::vector<std::string> args = joined_arguments(argc, argv);
@@ -95,6 +95,8 @@ inline std::optional<int> parse_sweep_command_line(int argc, char** argv, CLI::A
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::Success& e) {  // a listing flag (--list-integrators) has printed, exit 0
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     if (launcher_rank() == 0) print_error(app.get_name(), e.what());

@@ -197,6 +197,17 @@ TEST_CASE("scenarios: the methods and integrators of the registries are listed",
     CHECK(unknown.exit_code == 2);
     CHECK(unknown.stderr_text.find("unknown integrator 'euler'") != std::string::npos);
   }
+  for (const char* program : {"envelope", "robustness", "turbulence"}) {
+    const Run integrators = run_program(scratch, program, "--list-integrators");
+    CHECK(integrators.exit_code == 0);
+    CHECK(integrators.stderr_text.empty());
+    CHECK(integrators.stdout_text.find("verner7:") != std::string::npos);
+  }
+  for (const char* program : {"envelope", "robustness"}) {
+    const Run integrators = run_program(scratch, program, "--list-integrators");
+    CHECK(integrators.stdout_text.find("fastest_equal_accuracy\n  per run") != std::string::npos);
+    CHECK(integrators.stdout_text.find("verner7 at rtol 3.16e-06") != std::string::npos);
+  }
 }
 
 TEST_CASE("scenarios: compare takes any subset of the registered methods, each once",
