@@ -185,15 +185,14 @@ struct ClosedLoopOutcome {
   std::optional<bool> within_limits;
 };
 
-// Integrates the closed loop and hands every output sample to `keep`, in time order. A failure
+// Integrates the closed loop through `output_times` (output_times_of the options, which
+// check_inputs has accepted) and hands every output sample to `keep`, in time order. A failure
 // mid-run with options.stop_at_failure comes back as the report, at the time it names or else
 // at the last sample's.
 ClosedLoopOutcome run_closed_loop(const Plant& plant, const Controller& controller,
                                   const State& initial_state, const SimulationOptions& options,
-                                  const SampleSink& keep) {
-  check_inputs(initial_state, options);
+                                  const std::vector<double>& output_times, const SampleSink& keep) {
   const StateLayout layout{plant.actuator_state_size(), controller.state_size()};
-  const std::vector<double> output_times = output_times_of(options);
   const std::vector<double> y0 =
       initial_value(plant, controller, layout, initial_state, options.start_s);
 
@@ -386,9 +385,10 @@ SimulationResult simulate_closed_loop(const Plant& plant, const Controller& cont
   result.g = plant.model().g;
   result.output_step_s = options.output_step_s;
   check_inputs(initial_state, options);
-  result.samples.reserve(output_times_of(options).size());
+  const std::vector<double> times = output_times_of(options);
+  result.samples.reserve(times.size());
   ClosedLoopOutcome outcome =
-      run_closed_loop(plant, controller, initial_state, options,
+      run_closed_loop(plant, controller, initial_state, options, times,
                       [&](const TrajectorySample& s) { result.samples.push_back(s); });
   result.statistics = outcome.statistics;
   result.failure = std::move(outcome.failure);
@@ -404,8 +404,10 @@ RunSummary simulate_summary(const Plant& plant, const Controller& controller,
   }
   SummaryBuilder builder(plant.model().g, options.output_step_s, plant.actuators().limits,
                          fallback_pitch_rad);
-  ClosedLoopOutcome outcome = run_closed_loop(plant, controller, initial_state, options,
-                                              [&](const TrajectorySample& s) { builder.add(s); });
+  check_inputs(initial_state, options);
+  ClosedLoopOutcome outcome =
+      run_closed_loop(plant, controller, initial_state, options, output_times_of(options),
+                      [&](const TrajectorySample& s) { builder.add(s); });
   RunSummary summary = builder.summary(std::move(outcome.failure));
   summary.within_limits = outcome.within_limits;
   return summary;
