@@ -40,6 +40,8 @@ std::vector<OdeOptions> configurations() {
   add(OdeMethod::arkode_erk, [](OdeOptions& o) { o.erk_table = ErkTable::fehlberg_13_7_8; });
   add(OdeMethod::dop853, [](OdeOptions&) {});
   add(OdeMethod::verner7, [](OdeOptions&) {});
+  add(OdeMethod::verner7, [](OdeOptions& o) { o.interpolant = OdeInterpolant::hermite; });
+  add(OdeMethod::verner7, [](OdeOptions& o) { o.interpolant = OdeInterpolant::free; });
   return list;
 }
 

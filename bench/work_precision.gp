@@ -6,8 +6,8 @@ set datafile separator ","
 set datafile commentschars "#"
 system("mkdir -p " . figures)
 data = results . "/work_precision.csv"
-configs = "cvode-adams cvode-adams-maxord6-lsetup50 cvode-bdf arkode-dormand-prince-7-4-5 arkode-fehlberg-13-7-8 dop853 verner7"
-colors = "#1f77b4 #17becf #d62728 #2ca02c #9467bd #ff7f0e #8c564b"
+configs = "cvode-adams cvode-adams-maxord6-lsetup50 cvode-bdf arkode-dormand-prince-7-4-5 arkode-fehlberg-13-7-8 dop853 verner7 verner7-free verner7-hermite"
+colors = "#1f77b4 #17becf #d62728 #2ca02c #9467bd #ff7f0e #8c564b #e377c2 #7f7f7f"
 set logscale xy
 set format y "10^{%L}"
 set grid xtics ytics mxtics mytics lc rgb "#dddddd"

@@ -7,8 +7,13 @@
 #include <span>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "ctol/errors.hpp"
+#include "ctol/integrator_registry.hpp"
 #include "ctol/ode_integrator.hpp"
 
+using ctol::OdeInterpolant;
 using ctol::OdeMethod;
 using ctol::OdeOptions;
 
@@ -28,7 +33,7 @@ struct FixedStepRun {
 };
 
 // Steps of h over [0, 8]; outputs at the step ends and at 0.3 and 0.7 of every step.
-FixedStepRun run_with_step(double h) {
+FixedStepRun run_with_step(double h, OdeInterpolant interpolant = OdeInterpolant::method) {
   auto f = [](double t, std::span<const double> y, std::span<double> dydt) {
     dydt[0] = y[1];
     dydt[1] = -y[0] + std::cos(2.0 * t);
@@ -43,6 +48,7 @@ FixedStepRun run_with_step(double h) {
   options.method = OdeMethod::verner7;
   options.relative_tolerance = options.absolute_tolerance = 0.5;
   options.max_step = h;
+  options.interpolant = interpolant;
   FixedStepRun run;
   auto observer = [&](double t, std::span<const double> y) {
     const auto ref = exact(t);
@@ -107,4 +113,80 @@ TEST_CASE("ode: Verner 7(6) on the registry's tolerances matches a tight referen
   INFO("steps " << stats.steps);
   CHECK(std::abs(y_end - exact(8.0)[0]) < 1e-9);
   CHECK(ctol::describe(options) == "verner7");
+}
+
+TEST_CASE("ode: Verner 7(6)'s free and Hermite interpolants are of order 6 inside the steps",
+          "[ode][verner]") {
+  for (const OdeInterpolant interpolant : {OdeInterpolant::free, OdeInterpolant::hermite}) {
+    const FixedStepRun coarse = run_with_step(0.1, interpolant),
+                       fine = run_with_step(0.05, interpolant);
+    // Local interpolation error O(h^6) (order 5: the free one; a quintic: the Hermite one) over
+    // the global O(h^7): 2^6 per halving.
+    const double order = std::log2(coarse.interior_error / fine.interior_error);
+    INFO(ctol::describe({.method = OdeMethod::verner7, .interpolant = interpolant})
+         << ": interior errors " << coarse.interior_error << ", " << fine.interior_error
+         << ": order " << order);
+    CHECK(order > 5.6);
+    CHECK(order < 6.5);
+    // The steps themselves are the pair's, whatever the interpolant.
+    CHECK(coarse.end_error == run_with_step(0.1).end_error);
+    CHECK(fine.interior_error > 1e-13);  // above roundoff, so the ratio measures the interpolant
+  }
+}
+
+TEST_CASE("ode: Verner 7(6)'s free and Hermite interpolants take no evaluations", "[ode][verner]") {
+  // f(t0), hinit's difference quotient and 10 evaluations per step; the Hermite interpolant
+  // needs a step before it, so the first step uses the pair's own interpolant (5 evaluations).
+  CHECK(run_with_step(0.4, OdeInterpolant::free).statistics.rhs_evaluations == 2 + 20 * 10);
+  CHECK(run_with_step(0.4, OdeInterpolant::hermite).statistics.rhs_evaluations == 2 + 20 * 10 + 5);
+}
+
+TEST_CASE("ode: Verner 7(6)'s interpolants are exact for a quintic on steps of varying length",
+          "[ode][verner]") {
+  // y' = 1 - 3 t^2 + 5 t^4, y = t - t^3 + t^5 + 2: the pair is exact for it (order 7), and so is
+  // each interpolant of order 5 or more, whatever the ratio of two steps (adaptive steps grow
+  // here from hinit's start, and a breakpoint restarts the Hermite interpolant).
+  auto f = [](double t, std::span<const double>, std::span<double> dydt) {
+    dydt[0] = 1.0 - 3.0 * t * t + 5.0 * t * t * t * t;
+  };
+  auto exact_y = [](double t) { return t - t * t * t + t * t * t * t * t + 2.0; };
+  std::vector<double> times;
+  for (int i = 0; i <= 150; ++i) times.push_back(0.01 * i);
+  const std::vector<double> breakpoints{0.777};
+  const std::vector<double> y0{2.0};
+  for (const OdeInterpolant interpolant :
+       {OdeInterpolant::method, OdeInterpolant::free, OdeInterpolant::hermite}) {
+    OdeOptions options{.relative_tolerance = 1e-3,
+                       .absolute_tolerance = 1e-3,
+                       .method = OdeMethod::verner7,
+                       .interpolant = interpolant};
+    double worst = 0.0;
+    auto observer = [&](double t, std::span<const double> y) {
+      worst = std::max(worst, std::abs(y[0] - exact_y(t)));
+    };
+    const auto stats = ctol::integrate_ode(1, f, 0.0, y0, times, breakpoints, observer, options);
+    INFO(ctol::describe(options) << ": " << stats.steps << " steps, largest error " << worst);
+    CHECK(stats.steps >= 4);
+    CHECK(stats.steps < 30);  // long steps: an interpolant that is not exact would show
+    CHECK(worst < 1e-10);     // roundoff: the interpolants' coefficients reach 600 (an interpolant
+                              // exact only for quartics would be off by about 1e-3 here)
+  }
+}
+
+TEST_CASE("ode: the free and Hermite interpolants are verner7's only, and named by the registry",
+          "[ode][verner]") {
+  const std::vector<double> times{0.0, 1.0}, y0{1.0};
+  auto f = [](double, std::span<const double> y, std::span<double> dydt) { dydt[0] = -y[0]; };
+  for (const OdeMethod method : {OdeMethod::dop853, OdeMethod::adams}) {
+    const OdeOptions options{.method = method, .interpolant = OdeInterpolant::hermite};
+    CHECK_THROWS_AS(ctol::integrate_ode(1, f, 0.0, y0, times, {}, {}, options), ctol::InputError);
+  }
+  const OdeOptions options =
+      ctol::integrator_options("verner7", nlohmann::json{{"interpolant", "free"}});
+  CHECK(options.interpolant == OdeInterpolant::free);
+  CHECK(ctol::describe(options) == "verner7-free");
+  CHECK(ctol::integrator_options("verner7", nlohmann::json::object()).interpolant ==
+        OdeInterpolant::method);
+  CHECK_THROWS_AS(ctol::integrator_options("verner7", nlohmann::json{{"interpolant", "cubic"}}),
+                  ctol::ParameterError);
 }

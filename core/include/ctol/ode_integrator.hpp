@@ -32,6 +32,16 @@ enum class OdeNonlinearSolver {
   fixed_point,  // functional iteration: cheaper per step for non-stiff problems
 };
 
+// How the suite's Verner 7(6) gives the state at an output time inside a step
+// (docs/performance.md measures them: on the suite's closed loops the pair's own is the cheapest
+// at a given accuracy).
+enum class OdeInterpolant {
+  method,   // the pair's own 7th-order interpolant: 5 more evaluations of f on such a step
+  free,     // of order 5 from the step's own stages and f at its end: no evaluations
+  hermite,  // the quintic Hermite interpolant through y and f at the ends of this step and of the
+            // step before: no evaluations (the first step of each segment uses the pair's own)
+};
+
 struct OdeOptions {
   double relative_tolerance = 1e-10;  // in (0, 1)
   double absolute_tolerance = 1e-12;  // > 0, so a component crossing zero keeps a finite weight
@@ -44,6 +54,7 @@ struct OdeOptions {
   long linear_solver_setup_frequency = 0;  // CVodeSetLSetupFrequency, steps; default 20
   long jacobian_evaluation_frequency = 0;  // CVodeSetJacEvalFrequency, steps; default 51
   ErkTable erk_table = ErkTable::dormand_prince_7_4_5;  // OdeMethod::arkode_erk only
+  OdeInterpolant interpolant = OdeInterpolant::method;  // OdeMethod::verner7 only
 };
 
 // A short name of the method and its settings, e.g. "cvode-adams", "arkode-dormand-prince-7-4-5",

@@ -67,6 +67,27 @@ OdeOptions cvode_from(const json& p, OdeMethod method, int top_order) {
   return o;
 }
 
+ParameterList verner_parameters() {
+  ParameterList list = tolerance_parameters();
+  list.push_back({.name = "interpolant",
+                  .type = ParameterType::text,
+                  .default_value = std::string("method"),
+                  .description = "outputs inside a step: method (the pair's 7th-order interpolant, "
+                                 "5 evaluations), free (order 5, none) or hermite (quintic "
+                                 "Hermite over two steps, none)",
+                  .choices = {"method", "free", "hermite"}});
+  return list;
+}
+
+OdeOptions verner_from(const json& p) {
+  OdeOptions o = tolerances_from(p, OdeMethod::verner7);
+  const std::string interpolant = p["interpolant"].get<std::string>();
+  o.interpolant = interpolant == "free"      ? OdeInterpolant::free
+                  : interpolant == "hermite" ? OdeInterpolant::hermite
+                                             : OdeInterpolant::method;
+  return o;
+}
+
 OdeOptions erk_from(const json& p, ErkTable table) {
   OdeOptions o = tolerances_from(p, OdeMethod::arkode_erk);
   o.erk_table = table;
@@ -139,8 +160,8 @@ CTOL_REGISTER(
     IntegratorRegistry,
     {.name = "verner7",
      .summary = "the suite's Verner 7(6), most efficient pair, with 7th-order dense output",
-     .parameters = tolerance_parameters(),
-     .make = [](const json& p) { return tolerances_from(p, OdeMethod::verner7); },
+     .parameters = verner_parameters(),
+     .make = [](const json& p) { return verner_from(p); },
      .rank = 60});
 
 }  // namespace ctol

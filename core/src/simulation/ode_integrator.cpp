@@ -127,6 +127,11 @@ void validate_options(const OdeOptions& options) {
   if (options.erk_table != ErkTable::dormand_prince_7_4_5 &&
       options.erk_table != ErkTable::fehlberg_13_7_8)
     fail("unknown ERK table");
+  if (options.interpolant != OdeInterpolant::method &&
+      options.interpolant != OdeInterpolant::free && options.interpolant != OdeInterpolant::hermite)
+    fail("unknown interpolant");
+  if (options.interpolant != OdeInterpolant::method && options.method != OdeMethod::verner7)
+    fail("the free and Hermite interpolants are verner7's only");
 }
 
 void validate(const ode_internal::OdeProblem& p) {
@@ -170,6 +175,14 @@ std::string describe(const OdeOptions& options) {
     case OdeMethod::dop853:
       return "dop853";
     case OdeMethod::verner7:
+      switch (options.interpolant) {
+        case OdeInterpolant::free:
+          return "verner7-free";
+        case OdeInterpolant::hermite:
+          return "verner7-hermite";
+        case OdeInterpolant::method:
+          break;
+      }
       return "verner7";
   }
   return "?";

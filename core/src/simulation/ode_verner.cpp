@@ -124,6 +124,31 @@ struct Verner7Tableau {
        -15.655927320381801, 34.776056794509195, 201.79288044241662, 155.3868452824017,
        188.0495196316683},
   };
+  // The free interpolant (OdeInterpolant::free): of order 5 from the 11 values above (the 10
+  // stages and f at the new point; none of order 6 exists on them), continuous with its derivative
+  // across steps, with the smallest order-6 error coefficients. Derived and printed by
+  // scripts/derive_verner_free_interpolant.py.
+  static constexpr int free_degree = 6;
+  static constexpr double free_dense[free_degree][stages + 1] = {
+      {0.9960755634287289, 0.0, 0.0, 0.010667072327363008, -0.013623765433372702,
+       -0.005839943437014987, 0.21755013859588143, -0.27383440458716934, 0.0919555783296723,
+       -0.022950239225541163, 1.4575092255145173e-12},
+      {-5.138813469162226, 0.0, 0.0, 6.732290718554182, -1.6409362871521143, -0.6923587405230878,
+       1.149020716853685, 0.48924247887781735, 0.6565640571732009, 0.4449905253742781,
+       -1.999999999995786},
+      {10.467767252579778, 0.0, 0.0, -19.271763423300232, 10.557413719739188, 2.0984712797501563,
+       -5.3943887856488395, -3.8122808796420533, -2.403843742729432, -2.241375420745104,
+       9.999999999996573},
+      {-9.090723757045426, 0.0, 0.0, 19.043550483706078, -13.397074322720051, -2.802365003234601,
+       9.106525847581963, 6.5368916929131835, 2.192949599254726, 3.410245459552214,
+       -15.000000000008116},
+      {2.635955526774369, 0.0, 0.0, -5.709275075459045, 3.326770700642662, 3.020916405900564,
+       -4.749737396592126, -3.990557342317577, 0.22750274328733944, -1.7615755622386802,
+       7.000000000002478},
+      {0.17689450191104455, 0.0, 0.0, -0.5479641328440101, 1.4296164946978187, -1.466663071888624,
+       0.16502639621266568, 0.7562353376154713, -0.6838107629905669, 0.17066523728280436,
+       3.4035774788745137e-12},
+  };
 };
 
 // Step-size control of dop853.f: safety factor, step ratio bounds 1/3 .. 6.
@@ -146,6 +171,9 @@ class ExplicitRungeKutta {
     y_ = Eigen::Map<const Vector>(problem.y0.data(), n_);
     y_new_.setZero(n_);
     work_.setZero(n_);
+    y_before_.setZero(n_);
+    f_before_.setZero(n_);
+    for (Vector& d : hermite_) d.setZero(n_);
   }
 
   OdeStatistics run() {
@@ -187,6 +215,7 @@ class ExplicitRungeKutta {
   // One segment [t_, stop]: f restarts at t_ (right-continuous), steps end exactly on stop.
   void integrate_segment(double stop, double tiny) {
     segment_end_ = stop;
+    h_before_ = 0.0;  // the Hermite interpolant has no step before in this segment yet
     before_segment_end_ = std::nextafter(stop, -std::numeric_limits<double>::infinity());
     evaluate(t_, y_, k_[0]);
     double h = initial_step(stop - t_);
@@ -211,6 +240,11 @@ class ExplicitRungeKutta {
         evaluate(t_new, y_new_, k_[stages]);
         ++statistics_.steps;
         emit_outputs_up_to(t_new, tiny, true, h);
+        if (options_.interpolant == OdeInterpolant::hermite) {
+          y_before_ = y_;
+          f_before_ = k_[0];
+          h_before_ = h;
+        }
         y_.swap(y_new_);
         k_[0].swap(k_[stages]);
         t_ = t_new;
@@ -317,10 +351,79 @@ class ExplicitRungeKutta {
     (std::make_integer_sequence<int, Tableau::dense_degree>{});
   }
 
-  // y at t_ + x h, 0 < x < 1: y_ + x (D0 + x (D1 + ... + x D6)).
+  // The quintic Hermite interpolant of the last step in x = (t - t_) / h through y and h f at
+  // x = 0 and 1 and at x = -r, the start of the step before (r = its length / h): Newton's divided
+  // differences on the nodes 0, 0, 1, 1, -r, -r, with y_ + x hf(0) + x^2 [d012 + (x - 1) (d0123
+  // + (x - 1) (d01234 + (x + r) d012345))]. Its error is y^(6) x^2 (x - 1)^2 (x + r)^2 h^6 / 720.
+  void prepare_hermite_output(double h) {
+    const double r = h_before_ / h;
+    const Vector g0 = h * k_[0], g1 = h * k_[stages], g_before = h * f_before_;
+    const Vector chord = y_new_ - y_;                            // [0, 1]
+    const Vector chord_before = (y_new_ - y_before_) / (1 + r);  // [1, -r]
+    const Vector d012 = chord - g0, d123 = g1 - chord;
+    const Vector d234 = (g1 - chord_before) / (1 + r), d345 = (chord_before - g_before) / (1 + r);
+    const Vector d0123 = d123 - d012, d1234 = (d123 - d234) / r, d2345 = (d234 - d345) / (1 + r);
+    const Vector d01234 = (d0123 - d1234) / r, d12345 = (d1234 - d2345) / r;
+    hermite_ = {g0, d012, d0123, d01234, (d01234 - d12345) / r};
+    hermite_r_ = r;
+  }
+
+  // The coefficients of the free interpolant of the last step: no evaluations.
+  void prepare_free_output(double h) {
+    [&]<int... p>(std::integer_sequence<int, p...>) {
+      (weighted_sum<stages + 1>(
+           Vector::Zero(n_), h, [](int j) { return Tableau::free_dense[p][j]; }, dense_[p]),
+       ...);
+    }
+    (std::make_integer_sequence<int, Tableau::free_degree>{});
+  }
+
+  // The interpolant of the last step that the options ask for (the Hermite one needs a step
+  // before it in this segment; without one the pair's own serves).
+  void prepare_output(double h) {
+    prepared_ = options_.interpolant;
+    if (prepared_ == OdeInterpolant::hermite && h_before_ == 0.0)
+      prepared_ = OdeInterpolant::method;
+    switch (prepared_) {
+      case OdeInterpolant::free:
+        prepare_free_output(h);
+        break;
+      case OdeInterpolant::hermite:
+        prepare_hermite_output(h);
+        break;
+      case OdeInterpolant::method:
+        prepare_dense_output(h);
+        break;
+    }
+  }
+
+  // y at t_ + x h, 0 < x < 1, from what prepare_output made.
   void interpolate(double x, Vector& y) const {
-    y = dense_[Tableau::dense_degree - 1];
-    for (int p = Tableau::dense_degree - 2; p >= 0; --p) {
+    if (prepared_ == OdeInterpolant::hermite) {
+      y = hermite_[4];
+      y *= x + hermite_r_;
+      y += hermite_[3];
+      y *= x - 1.0;
+      y += hermite_[2];
+      y *= x - 1.0;
+      y += hermite_[1];
+      y *= x * x;
+      y += x * hermite_[0];
+      y += y_;
+      return;
+    }
+    if (prepared_ == OdeInterpolant::free) {
+      horner<Tableau::free_degree>(x, y);
+    } else {
+      horner<Tableau::dense_degree>(x, y);
+    }
+  }
+
+  // The pair's own interpolant or the free one: y_ + x (D0 + x (D1 + ... + x D(terms - 1))).
+  template <int terms>
+  void horner(double x, Vector& y) const {
+    y = dense_[terms - 1];
+    for (int p = terms - 2; p >= 0; --p) {
       y *= x;
       y += dense_[p];
     }
@@ -339,7 +442,7 @@ class ExplicitRungeKutta {
       if (stepped && t_new - t_out <= tiny) {
         y = &y_new_;
       } else if (stepped) {
-        if (!dense_ready) prepare_dense_output(h);
+        if (!dense_ready) prepare_output(h);
         dense_ready = true;
         interpolate((t_out - t_) / h, work_);
         y = &work_;
@@ -353,8 +456,14 @@ class ExplicitRungeKutta {
   const OdeProblem& p_;
   const OdeOptions& options_;
   Eigen::Index n_;
-  std::array<Vector, Tableau::all_stages> k_;        // stages; k_[stages] = f at the new point
-  std::array<Vector, Tableau::dense_degree> dense_;  // coefficients of the interpolant
+  std::array<Vector, Tableau::all_stages> k_;         // stages; k_[stages] = f at the new point
+  std::array<Vector, Tableau::dense_degree> dense_;   // coefficients of the interpolant
+  OdeInterpolant prepared_ = OdeInterpolant::method;  // what prepare_output made
+  // OdeInterpolant::hermite: y and f at the start of the step before, its length (0: none in this
+  // segment), and the interpolant's coefficients.
+  Vector y_before_, f_before_;
+  double h_before_ = 0.0, hermite_r_ = 0.0;
+  std::array<Vector, 5> hermite_;
   Vector y_, y_new_, work_;
   double t_ = 0.0;
   double last_accepted_error_ = 1e-4;
