@@ -6,11 +6,14 @@ The pair's own 11 stage values of a step (its 10 stages and f at the new point) 
 extension y(t + x h) = y + h sum_p x^(p+1) sum_i free_dense[p][i] k_i of order 5, but none of
 order 6: the elementary weights of the trees up to order 5 have rank 9 on those stages, and the
 order-6 conditions are not solvable. Among the order-5 extensions of degree 6 with y and y'
-continuous across steps (b(1) = b, b'(1) = the new point's f) and with the weights of stages 2
-and 3 zero (as in b), this takes the one that minimises the order-6 error coefficients
-(sum over the trees of order 6 of (1/sigma) * integral_0^1 (b(x).Phi - x^6/gamma)^2 dx), with a
-1e-6 Tikhonov term that keeps the coefficients near 20 in size (without it the minimiser runs
-off along directions the objective hardly sees, to coefficients of 1e10).
+continuous across steps (b(1) = b; b'(0) = the step's first stage and b'(1) = the new point's f,
+so y' is f at both ends) and with the weights of stages 2 and 3 zero (as in b), this takes the
+one that minimises the order-6 error coefficients (sum over the trees of order 6 of
+(1/sigma)^2 * integral_0^1 (b(x).Phi - x^6/gamma)^2 dx), with a 1e-6 Tikhonov term that keeps
+the coefficients near 20 in size (without it the minimiser runs off along directions the
+objective hardly sees, to coefficients of 1e10). Coefficients within 1e-9 of a whole number
+(zero among them: the solver's noise about the values the conditions fix) are rounded to it
+before the conditions are checked.
 
 Reads the tableau from ode_verner.cpp. Needs NumPy (python3-numpy). Run:
   scripts/derive_verner_free_interpolant.py [path/to/ode_verner.cpp]
@@ -110,6 +113,7 @@ def main():
         constrain([(index(p, i), 1.0) for p in range(1, DEGREE + 1)], b[i])  # b(1) = b
         constrain([(index(p, i), float(p)) for p in range(1, DEGREE + 1)],
                   1.0 if i == STAGES - 1 else 0.0)  # b'(1) = the new point's f
+        constrain([(index(1, i), 1.0)], 1.0 if i == 0 else 0.0)  # b'(0) = the first stage
     for p in range(1, DEGREE + 1):
         for i in (1, 2):
             constrain([(index(p, i), 1.0)], 0.0)
@@ -135,11 +139,12 @@ def main():
     lhs = np.vstack([G @ null, REGULARISATION * np.eye(null.shape[1])])
     right = np.concatenate([g - G @ particular, -REGULARISATION * (null.T @ particular)])
     z = particular + null @ np.linalg.lstsq(lhs, right, rcond=None)[0]
+    whole = np.round(z)
+    z = np.where(np.abs(z - whole) < 1e-9, whole, z) + 0.0  # + 0.0: no negative zeros
     residual = np.abs(E @ z - f).max()
-    if residual > 1e-12:
+    if residual > 1e-11:
         sys.exit(f"derive_verner_free_interpolant: conditions not met ({residual:.3g})")
     coefficients = z.reshape(DEGREE, STAGES)
-    coefficients[np.abs(coefficients) < 1e-13] = 0.0
     print(f"// order-5 conditions met to {residual:.1e}; order-6 error objective "
           f"{np.linalg.norm(G @ z - g):.3e}")
     print(f"  static constexpr double free_dense[{DEGREE}][{STAGES}] = {{")

@@ -115,7 +115,7 @@ TEST_CASE("ode: Verner 7(6) on the registry's tolerances matches a tight referen
   CHECK(ctol::describe(options) == "verner7");
 }
 
-TEST_CASE("ode: Verner 7(6)'s free and Hermite interpolants are of order 6 inside the steps",
+TEST_CASE("ode: Verner 7(6)'s free and Hermite interpolants err as h^6 inside the steps",
           "[ode][verner]") {
   for (const OdeInterpolant interpolant : {OdeInterpolant::free, OdeInterpolant::hermite}) {
     const FixedStepRun coarse = run_with_step(0.1, interpolant),
@@ -139,20 +139,43 @@ TEST_CASE("ode: Verner 7(6)'s free and Hermite interpolants take no evaluations"
   // needs a step before it, so the first step uses the pair's own interpolant (5 evaluations).
   CHECK(run_with_step(0.4, OdeInterpolant::free).statistics.rhs_evaluations == 2 + 20 * 10);
   CHECK(run_with_step(0.4, OdeInterpolant::hermite).statistics.rhs_evaluations == 2 + 20 * 10 + 5);
+  // Likewise on the first step of every segment: three segments, the same steps.
+  auto f = [](double t, std::span<const double> y, std::span<double> dydt) {
+    dydt[0] = y[1];
+    dydt[1] = -y[0] + std::cos(2.0 * t);
+  };
+  std::vector<double> times;
+  for (int i = 0; i <= 800; ++i) times.push_back(0.01 * i);
+  const std::vector<double> breakpoints{2.5, 5.25}, y0{1.0, 1.0};
+  ctol::OdeStatistics counts[2];
+  for (int k = 0; k < 2; ++k) {
+    const OdeOptions options{
+        .relative_tolerance = 1e-8,
+        .method = OdeMethod::verner7,
+        .interpolant = k == 0 ? OdeInterpolant::free : OdeInterpolant::hermite};
+    counts[k] = ctol::integrate_ode(2, f, 0.0, y0, times, breakpoints, {}, options);
+  }
+  REQUIRE(counts[0].restarts == 2);
+  CHECK(counts[1].steps == counts[0].steps);
+  CHECK(counts[1].rhs_evaluations == counts[0].rhs_evaluations + 3 * 5);
 }
 
 TEST_CASE("ode: Verner 7(6)'s interpolants are exact for a quintic on steps of varying length",
           "[ode][verner]") {
-  // y' = 1 - 3 t^2 + 5 t^4, y = t - t^3 + t^5 + 2: the pair is exact for it (order 7), and so is
-  // each interpolant of order 5 or more, whatever the ratio of two steps (adaptive steps grow
-  // here from hinit's start, and a breakpoint restarts the Hermite interpolant).
+  // y' = s (1 - 3 t^2 + 5 t^4), s = 1 before the breakpoint tb and -1 from it on, so y is
+  // 2 + P(t) and then 2 + 2 P(tb) - P(t), P = t - t^3 + t^5: the pair is exact for each piece
+  // (order 7), and so is each interpolant of order 5 or more, whatever the ratio of two steps
+  // (adaptive steps grow here from hinit's start). A Hermite interpolant through the step before
+  // the breakpoint would be off by about 1e-2 after it.
+  constexpr double tb = 0.777;
   auto f = [](double t, std::span<const double>, std::span<double> dydt) {
-    dydt[0] = 1.0 - 3.0 * t * t + 5.0 * t * t * t * t;
+    dydt[0] = (t < tb ? 1.0 : -1.0) * (1.0 - 3.0 * t * t + 5.0 * t * t * t * t);
   };
-  auto exact_y = [](double t) { return t - t * t * t + t * t * t * t * t + 2.0; };
+  auto p = [](double t) { return t - t * t * t + t * t * t * t * t; };
+  auto exact_y = [&](double t) { return t < tb ? 2.0 + p(t) : 2.0 + 2.0 * p(tb) - p(t); };
   std::vector<double> times;
   for (int i = 0; i <= 150; ++i) times.push_back(0.01 * i);
-  const std::vector<double> breakpoints{0.777};
+  const std::vector<double> breakpoints{tb};
   const std::vector<double> y0{2.0};
   for (const OdeInterpolant interpolant :
        {OdeInterpolant::method, OdeInterpolant::free, OdeInterpolant::hermite}) {
@@ -168,8 +191,8 @@ TEST_CASE("ode: Verner 7(6)'s interpolants are exact for a quintic on steps of v
     INFO(ctol::describe(options) << ": " << stats.steps << " steps, largest error " << worst);
     CHECK(stats.steps >= 4);
     CHECK(stats.steps < 30);  // long steps: an interpolant that is not exact would show
-    CHECK(worst < 1e-10);     // roundoff: the interpolants' coefficients reach 600 (an interpolant
-                              // exact only for quartics would be off by about 1e-3 here)
+    CHECK(worst < 1e-10);     // roundoff: the interpolants' coefficients reach 1,207 (an
+                              // interpolant exact only for quartics would be off by about 1e-3)
   }
 }
 
@@ -189,4 +212,51 @@ TEST_CASE("ode: the free and Hermite interpolants are verner7's only, and named 
         OdeInterpolant::method);
   CHECK_THROWS_AS(ctol::integrator_options("verner7", nlohmann::json{{"interpolant", "cubic"}}),
                   ctol::ParameterError);
+}
+
+TEST_CASE("ode: Verner 7(6)'s interpolants on 6 states with rejected steps", "[ode][verner]") {
+  // Three forced oscillators whose forcing switches on within 0.05 s at t = 4: the step control
+  // rejects steps there. The fixed-size driver (6 states) with each interpolant against a run at
+  // rtol 1e-12 on the same outputs.
+  auto f = [](double t, std::span<const double> y, std::span<double> dydt) {
+    const double forcing = 1.0 + std::tanh((t - 4.0) / 0.05);
+    for (int i = 0; i < 3; ++i) {
+      const double w = 1.0 + i;
+      dydt[2 * i] = y[2 * i + 1];
+      dydt[2 * i + 1] = -w * w * y[2 * i] + forcing * std::cos(0.5 * t);
+    }
+  };
+  std::vector<double> times;
+  for (int i = 0; i <= 800; ++i) times.push_back(0.01 * i);
+  const std::vector<double> y0{1.0, 0.0, 0.5, 0.0, 0.25, 0.0};
+  auto run = [&](const OdeOptions& options, std::vector<double>& states) {
+    states.clear();
+    auto observer = [&](double, std::span<const double> y) {
+      states.insert(states.end(), y.begin(), y.end());
+    };
+    return ctol::integrate_ode(6, f, 0.0, y0, times, {}, observer, options);
+  };
+  std::vector<double> reference, states;
+  run({.relative_tolerance = 1e-12, .method = OdeMethod::verner7}, reference);
+  double worst[3] = {0.0, 0.0, 0.0};
+  ctol::OdeStatistics counts[3];
+  const OdeInterpolant interpolants[3] = {OdeInterpolant::method, OdeInterpolant::free,
+                                          OdeInterpolant::hermite};
+  for (int k = 0; k < 3; ++k) {
+    const OdeOptions options{.relative_tolerance = 1e-7,
+                             .absolute_tolerance = 1e-9,
+                             .method = OdeMethod::verner7,
+                             .interpolant = interpolants[k]};
+    const auto stats = counts[k] = run(options, states);
+    REQUIRE(states.size() == reference.size());
+    for (std::size_t i = 0; i < states.size(); ++i)
+      worst[k] = std::max(worst[k], std::abs(states[i] - reference[i]));
+    INFO(ctol::describe(options) << ": " << stats.steps << " steps, " << stats.error_test_failures
+                                 << " rejected, largest deviation " << worst[k]);
+    CHECK(stats.error_test_failures > 0);
+    CHECK(worst[k] < 1e-5);  // the three measure 2e-8, 3e-7 and 1e-5 (the switch is 0.05 s long)
+    // The interpolant changes the outputs only, not the steps.
+    CHECK(stats.steps == counts[0].steps);
+    CHECK(stats.error_test_failures == counts[0].error_test_failures);
+  }
 }

@@ -33,8 +33,8 @@ enum class OdeNonlinearSolver {
 };
 
 // How the suite's Verner 7(6) gives the state at an output time inside a step
-// (docs/performance.md measures them: on the suite's closed loops the pair's own is the cheapest
-// at a given accuracy).
+// (docs/performance.md measures them: at a given accuracy the pair's own is the cheapest on the
+// feedback-only closed loop, the free one on the closed loop with a feedforward).
 enum class OdeInterpolant {
   method,   // the pair's own 7th-order interpolant: 5 more evaluations of f on such a step
   free,     // of order 5 from the step's own stages and f at its end: no evaluations
