@@ -55,7 +55,9 @@ LqrDesign solve(const ConstMatrixRef& A, const ConstMatrixRef& B, const ConstMat
 // "1.5" or "1.5+2i": eigenvalues in messages.
 std::string str(std::complex<double> z);
 
-// The rest is defined in care_dynamic.cpp, as it runs on dynamic types whatever the size.
+// The rest runs on dynamic types whatever the size, each part in the unit that compiles its
+// Eigen decompositions: the existence checks in care_checks.cpp, the failure path in
+// care_dynamic.cpp, the Newton step in care_newton.cpp.
 
 // InputError naming R's smallest eigenvalue (R failed its Cholesky factorisation).
 [[noreturn]] void throw_r_not_positive_definite(const ConstMatrixRef& R);
@@ -64,7 +66,7 @@ std::string str(std::complex<double> z);
 // (DesignError naming the eigenvalue of A at fault): PBH tests on the eigenvalues of A that are
 // not clearly stable, so that such a problem gets an error naming the eigenvalue rather than a
 // sign iteration that fails later. Only verdicts come out, so the fixed sizes run it on dynamic
-// types too, and Eigen's QR and symmetric eigensolver are compiled once, in care_dynamic.cpp.
+// types too, and Eigen's QR and symmetric eigensolver are compiled once, in care_checks.cpp.
 void check_stabilisable_and_detectable(const ConstMatrixRef& A, const ConstMatrixRef& B,
                                        const ConstMatrixRef& Q);
 
