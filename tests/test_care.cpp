@@ -174,8 +174,9 @@ TEST_CASE("care: random stabilisable systems") {
     CHECK(lqr.care_relative_residual < 1e-10);
     CHECK(care_residual(A, B, Q, R, lqr.P) < 1e-10);
     CHECK(lqr.P == lqr.P.transpose());
-    CHECK(Eigen::SelfAdjointEigenSolver<MatrixXd>(lqr.P).eigenvalues().minCoeff() >
-          -1e-10 * lqr.P.norm());
+    // P positive semidefinite: every eigenvalue above -1e-10 |P|, i.e. P + 1e-10 |P| I positive
+    // definite (by Cholesky: no eigensolver to compile here).
+    CHECK((lqr.P + 1e-10 * lqr.P.norm() * eye(n)).llt().info() == Eigen::Success);
     CHECK(hurwitz(A - B * lqr.K));
     CHECK((lqr.closed_loop_eigenvalues.real().array() < 0.0).all());
   }

@@ -1,8 +1,8 @@
 // Eigenvalues of general real matrices, by Eigen::EigenSolver (no eigenvectors, in its order),
-// compiled once in the core (core/src/linalg/eigenvalues.cpp). Eigen's eigensolvers are among its
-// slowest templates to compile (seconds and hundreds of MB per instantiation), so a unit that
-// needs eigenvalues calls these rather than instantiating its own; the values are bit for bit
-// those of EigenSolver on the same matrix type.
+// compiled once in the core (core/src/linalg/eigenvalues.cpp for 4x4, eigenvalues_dynamic.cpp
+// for dynamic sizes). Eigen's eigensolvers are among its slowest templates to compile (seconds
+// and hundreds of MB per instantiation), so a unit that needs eigenvalues calls these rather than
+// instantiating its own; the values are bit for bit those of EigenSolver on the same matrix type.
 #pragma once
 
 #include <Eigen/Core>

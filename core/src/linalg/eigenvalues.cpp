@@ -1,5 +1,6 @@
-// The one instantiation of Eigen::EigenSolver for 4x4 and for dynamic sizes in the suite
-// (ctol/eigenvalues.hpp says why).
+// The one instantiation of Eigen::EigenSolver for 4x4 matrices in the suite (ctol/eigenvalues.hpp
+// says why); the dynamic size has its own unit, eigenvalues_dynamic.cpp, so that neither needs
+// the memory of both.
 #include "ctol/eigenvalues.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -9,11 +10,6 @@ namespace ctol {
 Eigenvalues4 eigenvalues(const Eigen::Matrix4d& M) {
   const Eigen::EigenSolver<Eigen::Matrix4d> es(M, false);
   return Eigenvalues4{es.eigenvalues(), es.info() == Eigen::Success};
-}
-
-EigenvaluesX eigenvalues(const Eigen::MatrixXd& M) {
-  const Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
-  return EigenvaluesX{es.eigenvalues(), es.info() == Eigen::Success};
 }
 
 }  // namespace ctol
