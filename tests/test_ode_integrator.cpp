@@ -675,3 +675,69 @@ TEST_CASE("ode: method options are checked and named", "[ode]") {
   options.method = OdeMethod::dop853;
   CHECK(ctol::describe(options) == "dop853");
 }
+
+TEST_CASE("ode: a step whose stages leave the domain of f is retried shorter", "[ode]") {
+  const OdeMethod method = GENERATE(OdeMethod::dop853, OdeMethod::verner7);
+  INFO(method_name(method));
+  // y' = cos t, y = sin t; f is defined only within 1e-6 of the solution, which the accepted
+  // steps keep to at rtol 1e-7 while the stages of the longer steps that the error control
+  // tries do not.
+  int outside = 0;
+  auto f = [&](double t, std::span<const double> y, std::span<double> dydt) {
+    if (std::abs(y[0] - std::sin(t)) > 1e-6) {
+      ++outside;
+      throw ctol::SimulationError("outside the domain of f",
+                                  ctol::SimulationFailure::transform_infeasible, t);
+    }
+    dydt[0] = std::cos(t);
+  };
+  OdeOptions options;
+  options.method = method;
+  options.relative_tolerance = 1e-7;
+  options.absolute_tolerance = 1e-7;
+  WeightedError error;
+  error.rtol = error.atol = 1e-6;
+  auto observer = [&](double t, std::span<const double> y) {
+    const std::array<double, 1> exact{std::sin(t)};
+    error.add(t, y, exact);
+  };
+  const std::vector<double> y0{0.0};
+  const auto stats =
+      ctol::integrate_ode(1, f, 0.0, y0, output_grid(0.0, 0.1, 200), {}, observer, options);
+  CHECK(outside > 0);
+  CHECK(stats.domain_rejections == outside);
+  require_matched(error, 201);
+}
+
+TEST_CASE("ode: a solution that reaches the edge of the domain of f fails there", "[ode]") {
+  const OdeMethod method = GENERATE(OdeMethod::dop853, OdeMethod::verner7);
+  const auto kind =
+      GENERATE(ctol::SimulationFailure::transform_infeasible, ctol::SimulationFailure::diverged);
+  INFO(method_name(method) << ", " << ctol::to_string(kind));
+  // y' = 1, y = t, and f is undefined from y = 1 on: the solution reaches the edge at t = 1.
+  int outside = 0;
+  auto f = [&](double t, std::span<const double> y, std::span<double> dydt) {
+    if (y[0] >= 1.0) {
+      ++outside;
+      throw ctol::SimulationError("outside the domain of f", kind, t);
+    }
+    dydt[0] = 1.0;
+  };
+  OdeOptions options;
+  options.method = method;
+  const std::vector<double> y0{0.0};
+  try {
+    ctol::integrate_ode(1, f, 0.0, y0, output_grid(0.0, 0.1, 20), {}, {}, options);
+    FAIL("no exception");
+  } catch (const ctol::SimulationError& e) {
+    CHECK(e.kind() == kind);
+    REQUIRE(e.time_s().has_value());
+    CHECK(*e.time_s() >= 1.0 - 1e-12);
+    if (kind == ctol::SimulationFailure::transform_infeasible) {
+      CHECK(outside == 10);  // the retries, the last of which stands
+      CHECK(*e.time_s() <= 1.0 + 1e-5);
+    } else {
+      CHECK(outside == 1);  // any other failure comes out at once
+    }
+  }
+}

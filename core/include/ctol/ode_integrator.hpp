@@ -72,10 +72,15 @@ struct OdeStatistics {
   long nonlinear_iterations = 0;
   long nonlinear_convergence_failures = 0;
   long restarts = 0;  // CVodeReInit calls, one per breakpoint crossed
+  // dop853 and verner7: steps retried shorter because f was undefined at one of their stages
+  // (integrate_ode below).
+  long domain_rejections = 0;
 };
 
 // dy/dt = f(t, y). Must write all of dydt (unwritten entries are detected as non-finite).
 // May throw: the exception is carried out of CVODE and rethrown unchanged by integrate_ode.
+// A SimulationError of kind transform_infeasible says that f is undefined at (t, y); see
+// integrate_ode for what the explicit methods do with it.
 using OdeRightHandSide =
     std::function<void(double t, std::span<const double> y, std::span<double> dydt)>;
 
@@ -93,6 +98,13 @@ using OdeObserver = std::function<void(double t, std::span<const double> y)>;
 // make f right-continuous (f(tb) = value after the jump, i.e. test `t >= tb`): the restart
 // evaluates f at tb, and the steps before it see times below tb (a step ending exactly on tb calls
 // f one ulp earlier; likewise at output_times.back()).
+//
+// Where f throws a SimulationError of kind transform_infeasible (f undefined there), DOP853 and
+// verner7 take it for a step too long, whose stages left the domain of f: they retry the step 4
+// times shorter, and let the error out only when 10 such retries happen before the solution has
+// passed the end of the first step that failed, that is when the solution itself reaches the
+// edge of the domain (then within about 1e-6 of that step of the edge). CVODE and ARKODE let it
+// out at once.
 //
 // Throws InputError for bad arguments and SimulationError (with the time reached, the method's
 // flag and the state) when the integration fails, including when f produces a non-finite value.

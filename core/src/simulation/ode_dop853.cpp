@@ -188,11 +188,15 @@ class Dop853 {
         fail("STEP_TOO_SMALL", "step size " + format_number(h) + " at the roundoff of t");
       const bool last = t_ + 1.01 * h >= stop;
       if (last) h = stop - t_;
-      compute_stages(h);
-      const double error = error_norm(h);
+      const double t_new = last ? stop : t_ + h;
+      double error = 0.0;
+      if (!domain_.within_domain(
+              t_, h, [&] { error = attempt_step(h, t_new); }, statistics_)) {
+        h = domain_.retry_step();  // a step too long for the domain of f (DomainRetry)
+        rejected = true;
+        continue;
+      }
       if (error <= 1.0) {
-        const double t_new = last ? stop : t_ + h;
-        evaluate(t_new, y_new_, k_[dop853::stages]);
         ++statistics_.steps;
         emit_outputs_up_to(t_new, tiny, true, h);
         y_.swap(y_new_);
@@ -202,7 +206,7 @@ class Dop853 {
             error > 0.0 ? dop853::safety * std::pow(error, -1.0 / 8.0) : dop853::growth_limit;
         double next = h * std::clamp(ratio, dop853::shrink_limit, dop853::growth_limit);
         if (rejected) next = std::min(next, h);
-        h = limit_step(next);
+        h = limit_step(domain_.next_step(t_, next));
         rejected = false;
       } else {
         ++statistics_.error_test_failures;
@@ -210,6 +214,15 @@ class Dop853 {
         rejected = true;
       }
     }
+  }
+
+  // The step's stages and error and, when the error accepts it, f at its end: every evaluation of
+  // f that a step too long can take outside the domain of f.
+  double attempt_step(double h, double t_new) {
+    compute_stages(h);
+    const double error = error_norm(h);
+    if (error <= 1.0) evaluate(t_new, y_new_, k_[dop853::stages]);
+    return error;
   }
 
   double limit_step(double h) const {
@@ -326,6 +339,7 @@ class Dop853 {
   long steps_since_output_ = 0;
   NonFiniteValue bad_;
   OdeStatistics statistics_;
+  DomainRetry domain_;
 };
 
 }  // namespace

@@ -223,16 +223,20 @@ class ExplicitRungeKutta {
         fail("STEP_TOO_SMALL", "step size " + format_number(h) + " at the roundoff of t");
       const bool last = t_ + 1.01 * h >= stop;
       if (last) h = stop - t_;
-      compute_stages(h);
-      const double error = error_norm(h);
+      const double t_new = last ? stop : t_ + h;
+      double error = 0.0;
+      if (!domain_.within_domain(
+              t_, h, [&] { error = attempt_step(h, t_new); }, statistics_)) {
+        h = domain_.retry_step();  // a step too long for the domain of f (DomainRetry)
+        rejected = true;
+        continue;
+      }
       // Proportional-integral control (Hairer's dopri5 with beta = 0.04): the last accepted
       // error damps the step changes, which saves rejected steps.
       const double ratio = error > 0.0 ? safety * std::pow(error, -pi_exponent) *
                                              std::pow(last_accepted_error_, pi_beta)
                                        : growth_limit;
       if (error <= 1.0) {
-        const double t_new = last ? stop : t_ + h;
-        evaluate(t_new, y_new_, k_[stages]);
         ++statistics_.steps;
         emit_outputs_up_to(t_new, tiny, true, h);
         if (options_.interpolant == OdeInterpolant::hermite) {
@@ -246,7 +250,7 @@ class ExplicitRungeKutta {
         last_accepted_error_ = std::max(error, 1e-4);
         double next = h * std::clamp(ratio, shrink_limit, growth_limit);
         if (rejected) next = std::min(next, h);
-        h = limit_step(next);
+        h = limit_step(domain_.next_step(t_, next));
         rejected = false;
       } else {
         ++statistics_.error_test_failures;
@@ -254,6 +258,15 @@ class ExplicitRungeKutta {
         rejected = true;
       }
     }
+  }
+
+  // The step's stages and error and, when the error accepts it, f at its end: every evaluation of
+  // f that a step too long can take outside the domain of f.
+  double attempt_step(double h, double t_new) {
+    compute_stages(h);
+    const double error = error_norm(h);
+    if (error <= 1.0) evaluate(t_new, y_new_, k_[stages]);
+    return error;
   }
 
   double limit_step(double h) const {
@@ -468,6 +481,7 @@ class ExplicitRungeKutta {
   long steps_since_output_ = 0;
   NonFiniteValue bad_;
   OdeStatistics statistics_;
+  DomainRetry domain_;
 };
 
 }  // namespace
