@@ -33,8 +33,8 @@ struct EnvelopeSettings {
   AircraftData aircraft = dc8_default();  // the true plant and the design model alike
   ActuatorLimits limits = dc8_actuator_limits();
   // A registered integrator (integrator_registry.hpp) with its default tolerances, or
-  // fastest_equal_accuracy (sweep.hpp). Not that by default: near the envelope's edge it
-  // changes the class of 22 of 1,152 feedback-only runs (docs/performance.md).
+  // fastest_equal_accuracy (sweep.hpp). Not that by default: near the envelope's edge its
+  // feedback-only runs are less accurate than CVODE's (docs/performance.md, Sweeps).
   std::string integrator = "cvode_adams";
   // What supplies the feedforward runs' theta*: "picard" (the paper's method: a cell where it
   // fails is inversion_failed), "collocation", or "picard_then_collocation" (collocation's
