@@ -105,7 +105,7 @@ TEST_CASE("provenance: every program's metrics.json carries the block with its c
   for (const std::string program :
        {"model", "gains", "fig2", "fig5", "fig6", "slips", "compare", "envelope", "robustness"}) {
     INFO(program);
-    const std::string path = std::string(CTOL_BINARY_DIR) + "/" + program;
+    const std::string path = fmt::format("{}/{}", CTOL_BINARY_DIR, program);
     const std::string out = (scratch / program).string();
     const std::string command =
         fmt::format("'{}' --smoke --out '{}' > '{}.log' 2>&1", path, out, out);

@@ -52,7 +52,7 @@ Run run(const TemporaryFolder& folder, const std::string& command_line) {
 }
 
 std::string program(const char* name) {
-  return std::string(CTOL_BINARY_DIR) + "/" + name;
+  return fmt::format("{}/{}", CTOL_BINARY_DIR, name);
 }
 
 long lines_of(const std::string& text) {

@@ -9,6 +9,7 @@
 
 #include <sys/wait.h>
 
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -47,7 +48,7 @@ using test_support::read_text;
 Run run_program(const TemporaryFolder& scratch, const std::string& program,
                 const std::string& arguments) {
   return test_support::run_shell(scratch.path(),
-                                 std::string(CTOL_BINARY_DIR) + "/" + program + " " + arguments);
+                                 fmt::format("{}/{} {}", CTOL_BINARY_DIR, program, arguments));
 }
 
 }  // namespace

@@ -179,7 +179,7 @@ TEST_CASE("the scoreboard program writes its files, and --verify exits 1 on an e
           "[scoreboard]") {
   const TemporaryFolder folder;
   write_short_scenario(folder, "short_fig6", 2.0);
-  const std::string program = std::string(CTOL_BINARY_DIR) + "/scoreboard";
+  const std::string program = fmt::format("{}/scoreboard", CTOL_BINARY_DIR);
   const std::filesystem::path out = folder / "board";
   const std::string board_command =
       fmt::format("{} --scenario-folder {} --methods feedback_only --out {}", program,

@@ -59,7 +59,7 @@ Run run(const std::filesystem::path& folder, const std::string& command_line) {
 }
 
 std::string program(const char* name) {
-  return std::string(CTOL_BINARY_DIR) + "/" + name;
+  return fmt::format("{}/{}", CTOL_BINARY_DIR, name);
 }
 
 // A small envelope with every kind of cell, cheap enough to run several times.
