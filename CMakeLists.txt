@@ -176,10 +176,12 @@ target_compile_options(scoreboard PRIVATE ${CTOL_SUITE_OPTIMIZATION})
 enable_testing()
 include(Catch)
 file(GLOB CTOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.cpp)
-# Catch2's own main, compiled once and without optimisation: it is only the test runner.
+# Catch2's own main, compiled once and without optimisation in every configuration: it is only the
+# test runner (and GCC 12 at -O1 and above reports a false -Wmaybe-uninitialized in the <regex>
+# it instantiates).
 add_library(ctol_test_main OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/tests/main.cpp)
 target_link_libraries(ctol_test_main PRIVATE Catch2::Catch2 ctol_warnings)
-target_compile_options(ctol_test_main PRIVATE $<$<CONFIG:Release>:-O0>)
+target_compile_options(ctol_test_main PRIVATE -O0)
 # The test sources are an object library of their own: its compiles wait for nothing, while the
 # link of ctol_tests waits for the programs the experiment tests run (add_dependencies below),
 # which would otherwise hold back every test compile until the last experiment is linked.
