@@ -101,10 +101,10 @@ using OdeObserver = std::function<void(double t, std::span<const double> y)>;
 //
 // Where f throws a SimulationError of kind transform_infeasible (f undefined there), DOP853 and
 // verner7 take it for a step too long, whose stages left the domain of f: they retry the step 4
-// times shorter, and let the error out only when 10 such retries happen before the solution has
-// passed the end of the first step that failed, that is when the solution itself reaches the
-// edge of the domain (then within about 1e-6 of that step of the edge). CVODE and ARKODE let it
-// out at once.
+// times shorter and take no longer steps until the solution has passed the end of the first step
+// that failed. They let the error out when 10 such retries happen before that, that is when the
+// solution itself reaches the edge of the domain (then within 4^-9, about 4e-6, of that step of
+// the edge). CVODE and ARKODE let it out at once.
 //
 // Throws InputError for bad arguments and SimulationError (with the time reached, the method's
 // flag and the state) when the integration fails, including when f produces a non-finite value.
