@@ -1,14 +1,15 @@
 // The provenance block every metrics.json carries (docs/report.md): what it says of this build,
 // and that every program writing a metrics.json writes it, with its own command line.
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <fmt/format.h>
@@ -42,14 +43,51 @@ std::string first_line_of(const std::string& command) {
   return text;
 }
 
+bool is_digit(char c) {
+  return std::isdigit(static_cast<unsigned char>(c)) != 0;
+}
+
+// "N.N.N", each N one or more digits, and after it anything when `more` allows it. (Not
+// std::regex: GCC 12 reports a false -Wmaybe-uninitialized in <regex> at -O1.)
+bool is_version(std::string_view text, bool more) {
+  std::size_t i = 0;
+  for (int part = 0; part < 3; ++part) {
+    if (part > 0 && (i == text.size() || text[i++] != '.')) return false;
+    const std::size_t start = i;
+    while (i < text.size() && is_digit(text[i])) ++i;
+    if (i == start) return false;
+  }
+  return more || i == text.size();
+}
+
+// Whether `text` has the shape `shape`, in which '#' stands for one digit.
+bool has_shape(std::string_view text, std::string_view shape) {
+  if (text.size() != shape.size()) return false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (shape[i] == '#' ? !is_digit(text[i]) : text[i] != shape[i]) return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+TEST_CASE("provenance: the shape checks tell versions and dates from other text", "[provenance]") {
+  CHECK(is_version("1.10.0", false));
+  CHECK_FALSE(is_version("1.10.0-rc1", false));
+  CHECK(is_version("3.4.0-rc1", true));
+  CHECK_FALSE(is_version("1.10", true));
+  CHECK_FALSE(is_version("1..0", true));
+  CHECK_FALSE(is_version("v1.2.3", true));
+  CHECK(has_shape("2026-12-17T09:30:00Z", "####-##-##T##:##:##Z"));
+  CHECK_FALSE(has_shape("2026-12-17 09:30:00Z", "####-##-##T##:##:##Z"));
+  CHECK_FALSE(has_shape("2026-12-1T09:30:00Z", "####-##-##T##:##:##Z"));
+}
 
 TEST_CASE("provenance: the block names this build, its libraries, the machine and the run",
           "[provenance]") {
   const json block = ctol::provenance();
   CHECK(block["suite"]["name"] == "ctol");
-  CHECK(std::regex_match(block["suite"]["version"].get<std::string>(),
-                         std::regex(R"(\d+\.\d+\.\d+)")));
+  CHECK(is_version(block["suite"]["version"].get<std::string>(), false));
   const std::string commit = block["suite"]["commit"].get<std::string>();
   const std::string head =
       first_line_of(fmt::format("git -C '{}' rev-parse HEAD", CTOL_SOURCE_DIR));
@@ -70,14 +108,13 @@ TEST_CASE("provenance: the block names this build, its libraries, the machine an
                                                            NLOHMANN_JSON_VERSION_PATCH));
   for (const char* library : {"sundials", "eigen", "cli11"}) {
     INFO(library);
-    CHECK(std::regex_match(block["libraries"][library].get<std::string>(),
-                           std::regex(R"(\d+\.\d+\.\d+.*)")));
+    CHECK(is_version(block["libraries"][library].get<std::string>(), true));
   }
   CHECK(block["machine"]["cores"].get<unsigned>() >= 1);
   CHECK(!block["machine"]["cpu"].get<std::string>().empty());
   // The date is now, in UTC, ISO 8601.
   const std::string date = block["date_utc"].get<std::string>();
-  REQUIRE(std::regex_match(date, std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)")));
+  REQUIRE(has_shape(date, "####-##-##T##:##:##Z"));
   std::tm utc{};
   strptime(date.c_str(), "%Y-%m-%dT%H:%M:%SZ", &utc);
   CHECK(std::abs(std::difftime(timegm(&utc), std::time(nullptr))) < 120.0);
