@@ -37,10 +37,10 @@ endif()
 include(GNUInstallDirs)
 # The sources sit in layer folders (docs/architecture.md); the MPI engine is its own library.
 file(GLOB CTOL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/src/*/*.cpp)
-list(FILTER CTOL_CORE_SOURCES EXCLUDE REGEX ".*/studies/sweep_mpi\\.cpp$")
+list(FILTER CTOL_CORE_SOURCES EXCLUDE REGEX ".*/sweep/sweep_mpi\\.cpp$")
 # A core source that registers something by name (a line starting with CTOL_REGISTER) gets a link
 # anchor, and a generated source the registries call refers to every anchor: linking the static
-# core keeps each registration (core/include/ctol/registry.hpp). A new source is found at once (the
+# core keeps each registration (core/include/ctol/foundation/registry.hpp). A new source is found at once (the
 # glob); an existing one that starts registering at the next configure.
 set(CTOL_ANCHOR_DECLARATIONS "")
 set(CTOL_ANCHOR_USES "")
@@ -69,7 +69,7 @@ target_link_libraries(ctol_core
           SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
-# Provenance (core/src/io/provenance.cpp): how the suite is built, fixed at configure time, and
+# Provenance (core/src/results/provenance.cpp): how the suite is built, fixed at configure time, and
 # the git commit and dirty flag, refreshed at every build (a header rewritten only when they
 # change, so a rebuild after a commit records it without reconfiguring).
 set(CTOL_GENERATED_DIR ${PROJECT_BINARY_DIR}/generated)
@@ -90,7 +90,7 @@ add_custom_target(ctol_git_state COMMAND ${CTOL_GIT_STATE_COMMAND}
                   BYPRODUCTS ${CTOL_GENERATED_DIR}/ctol_git_state.hpp VERBATIM)
 add_dependencies(ctol_core ctol_git_state)
 # On provenance.cpp alone: the other sources keep their flags (and their compiler cache hits).
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/core/src/io/provenance.cpp PROPERTIES
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/core/src/results/provenance.cpp PROPERTIES
                             INCLUDE_DIRECTORIES ${CTOL_GENERATED_DIR})
 # What most core sources parse, precompiled once (the installed headers do not depend on it).
 target_precompile_headers(ctol_core PRIVATE <cmath> <string> <vector> <Eigen/Core> <fmt/format.h>
@@ -101,7 +101,7 @@ add_library(ctol_scoreboard_main STATIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/scorebo
 add_library(ctol::scoreboard_main ALIAS ctol_scoreboard_main)
 set_target_properties(ctol_scoreboard_main PROPERTIES EXPORT_NAME scoreboard_main)
 target_link_libraries(ctol_scoreboard_main PUBLIC ctol_core PRIVATE $<BUILD_INTERFACE:ctol_warnings>)
-# Where a program that links it finds the scenarios by default (<ctol/scoreboard.hpp> reads the
+# Where a program that links it finds the scenarios by default (<ctol/scoreboard/scoreboard.hpp> reads the
 # definition): the source tree's here, the installed ones through the package config.
 target_compile_definitions(ctol_scoreboard_main INTERFACE
   $<BUILD_INTERFACE:CTOL_SCENARIO_FOLDER="${CMAKE_CURRENT_SOURCE_DIR}/scenarios">)
@@ -350,7 +350,7 @@ endif()
 # ---- sweeps across MPI ranks: optional, the core never needs MPI -----------------
 find_package(MPI COMPONENTS CXX QUIET)
 if(MPI_CXX_FOUND)
-  add_library(ctol_sweep_mpi STATIC ${CMAKE_CURRENT_SOURCE_DIR}/core/src/studies/sweep_mpi.cpp)
+  add_library(ctol_sweep_mpi STATIC ${CMAKE_CURRENT_SOURCE_DIR}/core/src/sweep/sweep_mpi.cpp)
   target_link_libraries(ctol_sweep_mpi PUBLIC ctol::core MPI::MPI_CXX)
   target_compile_definitions(ctol_sweep_mpi PUBLIC CTOL_HAVE_MPI)
   target_link_libraries(envelope PRIVATE ctol_sweep_mpi)

@@ -135,7 +135,7 @@ bench-peer: build
 	@uptime
 
 format:
-	clang-format -i core/include/ctol/*.hpp core/src/*/*.hpp core/src/*/*.cpp \
+	clang-format -i core/include/ctol/*.hpp core/include/ctol/*/*.hpp core/src/*/*.hpp core/src/*/*.cpp \
 	  experiments/*.cpp experiments/*.hpp tests/*.cpp $(wildcard tests/*.hpp) tests/consumer/*.cpp \
 	  $(wildcard bench/*.cpp bench/*.hpp bench/peer/*.cpp) apps/*.cpp examples/*/*.cpp \
 	  $(wildcard python/*.cpp python/*.hpp)

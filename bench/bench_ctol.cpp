@@ -5,9 +5,9 @@
 #include <cmath>
 
 #include "closed_loop_cases.hpp"
-#include "ctol/collocation_inversion.hpp"
-#include "ctol/simulation.hpp"
-#include "ctol/stable_inversion.hpp"
+#include "ctol/inversion/collocation_inversion.hpp"
+#include "ctol/simulation/simulation.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 
 namespace {
 

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "ctol/ode_integrator.hpp"
-#include "ctol/simulation.hpp"
-#include "ctol/stable_inversion.hpp"
-#include "ctol/tracking_controller.hpp"
+#include "ctol/simulation/ode_integrator.hpp"
+#include "ctol/simulation/simulation.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/control/tracking_controller.hpp"
 
 namespace ctol::bench {
 

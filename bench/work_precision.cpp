@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "closed_loop_cases.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/provenance.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/results/provenance.hpp"
 
 namespace {
 

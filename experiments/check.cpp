@@ -7,9 +7,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/errors.hpp"
-#include "ctol/provenance.hpp"
-#include "ctol/results_io.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/results/provenance.hpp"
+#include "ctol/results/results_io.hpp"
 #include "experiment_common.hpp"
 
 namespace {

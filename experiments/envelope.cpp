@@ -7,9 +7,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/actuators.hpp"
-#include "ctol/collocation_inversion.hpp"
-#include "ctol/envelope_study.hpp"
+#include "ctol/model/actuators.hpp"
+#include "ctol/inversion/collocation_inversion.hpp"
+#include "ctol/studies/envelope_study.hpp"
 #include "experiment_common.hpp"
 #include "sweep_cli.hpp"
 

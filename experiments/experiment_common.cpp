@@ -11,11 +11,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ctol/controller_registry.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/integrator_registry.hpp"
-#include "ctol/results_io.hpp"
-#include "ctol/sweep.hpp"
+#include "ctol/controllers/controller_registry.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
+#include "ctol/results/results_io.hpp"
+#include "ctol/sweep/sweep.hpp"
 
 namespace ctol::experiments {
 namespace {

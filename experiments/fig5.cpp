@@ -11,10 +11,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/collocation_inversion.hpp"
-#include "ctol/provenance.hpp"
-#include "ctol/results_io.hpp"
-#include "ctol/stable_inversion.hpp"
+#include "ctol/inversion/collocation_inversion.hpp"
+#include "ctol/results/provenance.hpp"
+#include "ctol/results/results_io.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 #include "experiment_common.hpp"
 
 namespace {

@@ -4,10 +4,10 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "ctol/eigenvalues.hpp"
-#include "ctol/gain_fit.hpp"
-#include "ctol/provenance.hpp"
-#include "ctol/results_io.hpp"
+#include "ctol/linalg/eigenvalues.hpp"
+#include "ctol/control/gain_fit.hpp"
+#include "ctol/results/provenance.hpp"
+#include "ctol/results/results_io.hpp"
 #include "experiment_common.hpp"
 
 int main(int argc, char** argv) {

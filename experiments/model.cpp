@@ -2,10 +2,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/calibration.hpp"
-#include "ctol/normal_form.hpp"
-#include "ctol/provenance.hpp"
-#include "ctol/results_io.hpp"
+#include "ctol/model/calibration.hpp"
+#include "ctol/model/normal_form.hpp"
+#include "ctol/results/provenance.hpp"
+#include "ctol/results/results_io.hpp"
 #include "experiment_common.hpp"
 
 int main(int argc, char** argv) {

@@ -11,9 +11,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/actuators.hpp"
-#include "ctol/results_io.hpp"
-#include "ctol/robustness_study.hpp"
+#include "ctol/model/actuators.hpp"
+#include "ctol/results/results_io.hpp"
+#include "ctol/studies/robustness_study.hpp"
 #include "experiment_common.hpp"
 #include "sweep_cli.hpp"
 

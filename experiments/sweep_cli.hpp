@@ -15,12 +15,12 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
-#include "ctol/errors.hpp"
-#include "ctol/results_io.hpp"
-#include "ctol/sweep.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/results/results_io.hpp"
+#include "ctol/sweep/sweep.hpp"
 #include "experiment_common.hpp"
 #ifdef CTOL_HAVE_MPI
-#include "ctol/sweep_mpi.hpp"
+#include "ctol/sweep/sweep_mpi.hpp"
 #endif
 
 namespace ctol::experiments {

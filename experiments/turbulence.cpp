@@ -11,8 +11,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/actuators.hpp"
-#include "ctol/turbulence_study.hpp"
+#include "ctol/model/actuators.hpp"
+#include "ctol/studies/turbulence_study.hpp"
 #include "experiment_common.hpp"
 #include "sweep_cli.hpp"
 

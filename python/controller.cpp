@@ -10,9 +10,9 @@
 #include <fmt/format.h>
 
 #include "bindings.hpp"
-#include "ctol/actuators.hpp"
-#include "ctol/controller_registry.hpp"
-#include "ctol/dynamics.hpp"
+#include "ctol/model/actuators.hpp"
+#include "ctol/controllers/controller_registry.hpp"
+#include "ctol/model/dynamics.hpp"
 
 namespace ctol::python {
 namespace {

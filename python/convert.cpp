@@ -2,7 +2,7 @@
 #include <cstring>
 
 #include "bindings.hpp"
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol::python {
 

@@ -6,9 +6,9 @@
 #include <utility>
 
 #include "bindings.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/parameters.hpp"
-#include "ctol/scenario.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/parameters.hpp"
+#include "ctol/scenario/scenario.hpp"
 
 namespace ctol::python {
 namespace {

@@ -7,11 +7,11 @@
 #include <Eigen/Core>
 
 #include "bindings.hpp"
-#include "ctol/aircraft.hpp"
-#include "ctol/care.hpp"
-#include "ctol/control_transform.hpp"
-#include "ctol/normal_form.hpp"
-#include "ctol/trim.hpp"
+#include "ctol/model/aircraft.hpp"
+#include "ctol/linalg/care.hpp"
+#include "ctol/model/control_transform.hpp"
+#include "ctol/model/normal_form.hpp"
+#include "ctol/model/trim.hpp"
 
 namespace ctol::python {
 namespace {

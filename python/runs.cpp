@@ -4,8 +4,8 @@
 #include <optional>
 
 #include "bindings.hpp"
-#include "ctol/scenario.hpp"
-#include "ctol/simulation.hpp"
+#include "ctol/scenario/scenario.hpp"
+#include "ctol/simulation/simulation.hpp"
 
 namespace ctol::python {
 namespace {

@@ -3,11 +3,11 @@
 #include <filesystem>
 
 #include "bindings.hpp"
-#include "ctol/command_registry.hpp"
-#include "ctol/controller_registry.hpp"
-#include "ctol/integrator_registry.hpp"
-#include "ctol/methods.hpp"
-#include "ctol/scenario.hpp"
+#include "ctol/reference/command_registry.hpp"
+#include "ctol/controllers/controller_registry.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
+#include "ctol/controllers/methods.hpp"
+#include "ctol/scenario/scenario.hpp"
 
 namespace ctol::python {
 namespace {

@@ -10,9 +10,9 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/aircraft.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/results_io.hpp"
+#include "ctol/model/aircraft.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/results/results_io.hpp"
 #include "resource_limits.hpp"
 #include "temporary_folder.hpp"
 

@@ -5,10 +5,10 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/approximate_minimum_phase.hpp"
-#include "ctol/dual.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/simulation.hpp"
+#include "ctol/control/approximate_minimum_phase.hpp"
+#include "ctol/linalg/dual.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/simulation/simulation.hpp"
 
 using namespace ctol;
 

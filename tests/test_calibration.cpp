@@ -3,8 +3,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "ctol/calibration.hpp"
-#include "ctol/normal_form.hpp"
+#include "ctol/model/calibration.hpp"
+#include "ctol/model/normal_form.hpp"
 
 using namespace ctol;
 

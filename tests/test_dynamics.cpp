@@ -3,9 +3,9 @@
 
 #include <catch2/catch.hpp>
 
-#include "ctol/dynamics.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/trim.hpp"
+#include "ctol/model/dynamics.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/model/trim.hpp"
 
 using namespace ctol;
 

@@ -25,8 +25,8 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/errors.hpp"
-#include "ctol/stable_inversion.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 #include "program_runs.hpp"
 #include "resource_limits.hpp"
 #include "temporary_folder.hpp"

@@ -4,9 +4,9 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/errors.hpp"
-#include "ctol/methods.hpp"
-#include "ctol/simulation.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/controllers/methods.hpp"
+#include "ctol/simulation/simulation.hpp"
 
 using namespace ctol;
 

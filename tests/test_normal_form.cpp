@@ -4,8 +4,8 @@
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
 
-#include "ctol/control_transform.hpp"
-#include "ctol/normal_form.hpp"
+#include "ctol/model/control_transform.hpp"
+#include "ctol/model/normal_form.hpp"
 
 using namespace ctol;
 

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "ctol/errors.hpp"
-#include "ctol/ode_integrator.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/simulation/ode_integrator.hpp"
 
 using ctol::OdeMethod;
 using ctol::OdeOptions;

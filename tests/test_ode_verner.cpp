@@ -9,9 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ctol/errors.hpp"
-#include "ctol/integrator_registry.hpp"
-#include "ctol/ode_integrator.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
+#include "ctol/simulation/ode_integrator.hpp"
 
 using ctol::OdeInterpolant;
 using ctol::OdeMethod;

@@ -16,7 +16,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/provenance.hpp"
+#include "ctol/results/provenance.hpp"
 #include "temporary_folder.hpp"
 
 namespace {

@@ -5,11 +5,11 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/command_registry.hpp"
-#include "ctol/controller_registry.hpp"
-#include "ctol/integrator_registry.hpp"
-#include "ctol/methods.hpp"
-#include "ctol/simulation.hpp"
+#include "ctol/reference/command_registry.hpp"
+#include "ctol/controllers/controller_registry.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
+#include "ctol/controllers/methods.hpp"
+#include "ctol/simulation/simulation.hpp"
 
 using namespace ctol;
 using nlohmann::json;

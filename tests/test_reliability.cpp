@@ -19,12 +19,12 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/aircraft.hpp"
-#include "ctol/envelope_study.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/results_io.hpp"
-#include "ctol/robustness_study.hpp"
-#include "ctol/sweep.hpp"
+#include "ctol/model/aircraft.hpp"
+#include "ctol/studies/envelope_study.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/results/results_io.hpp"
+#include "ctol/studies/robustness_study.hpp"
+#include "ctol/sweep/sweep.hpp"
 #include "program_runs.hpp"
 #include "resource_limits.hpp"
 #include "temporary_folder.hpp"

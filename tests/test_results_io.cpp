@@ -13,8 +13,8 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/errors.hpp"
-#include "ctol/results_io.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/results/results_io.hpp"
 #include "temporary_folder.hpp"
 
 using namespace ctol;

@@ -9,9 +9,9 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/results_io.hpp"
-#include "ctol/scenario.hpp"
-#include "ctol/scoreboard.hpp"
+#include "ctol/results/results_io.hpp"
+#include "ctol/scenario/scenario.hpp"
+#include "ctol/scoreboard/scoreboard.hpp"
 #include "temporary_folder.hpp"
 
 using namespace ctol;

@@ -6,13 +6,13 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/control_transform.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/flight_quantities.hpp"
-#include "ctol/specification.hpp"
-#include "ctol/stable_inversion.hpp"
-#include "ctol/tracking_controller.hpp"
-#include "ctol/trim.hpp"
+#include "ctol/model/control_transform.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/analysis/flight_quantities.hpp"
+#include "ctol/analysis/specification.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/control/tracking_controller.hpp"
+#include "ctol/model/trim.hpp"
 
 using namespace ctol;
 using Catch::Matchers::Contains;

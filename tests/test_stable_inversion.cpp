@@ -4,8 +4,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "ctol/errors.hpp"
-#include "ctol/stable_inversion.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 
 using namespace ctol;
 

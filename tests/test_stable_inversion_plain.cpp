@@ -11,9 +11,9 @@
 
 #include <catch2/catch.hpp>
 
-#include "ctol/errors.hpp"
-#include "ctol/preview_inversion.hpp"
-#include "ctol/stable_inversion.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/inversion/preview_inversion.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 // The inversion layer's private pool of scratch buffers, tested here on its own.
 #include "../core/src/inversion/scratch_buffers.hpp"
 

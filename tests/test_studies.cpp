@@ -17,11 +17,11 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/aircraft.hpp"
-#include "ctol/provenance.hpp"
-#include "ctol/results_io.hpp"
-#include "ctol/robustness_study.hpp"
-#include "ctol/sweep.hpp"
+#include "ctol/model/aircraft.hpp"
+#include "ctol/results/provenance.hpp"
+#include "ctol/results/results_io.hpp"
+#include "ctol/studies/robustness_study.hpp"
+#include "ctol/sweep/sweep.hpp"
 #include "program_runs.hpp"
 
 namespace {

@@ -14,13 +14,13 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/envelope_study.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/methods.hpp"
-#include "ctol/perturbation.hpp"
-#include "ctol/provenance.hpp"
-#include "ctol/robustness_study.hpp"
-#include "ctol/sweep.hpp"
+#include "ctol/studies/envelope_study.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/controllers/methods.hpp"
+#include "ctol/model/perturbation.hpp"
+#include "ctol/results/provenance.hpp"
+#include "ctol/studies/robustness_study.hpp"
+#include "ctol/sweep/sweep.hpp"
 
 using namespace ctol;
 using nlohmann::json;

@@ -3,9 +3,9 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/command_registry.hpp"
-#include "ctol/scenario.hpp"
-#include "ctol/terrain_command.hpp"
+#include "ctol/reference/command_registry.hpp"
+#include "ctol/scenario/scenario.hpp"
+#include "ctol/reference/terrain_command.hpp"
 
 using namespace ctol;
 using nlohmann::json;

@@ -2,8 +2,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "ctol/errors.hpp"
-#include "ctol/trim.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/model/trim.hpp"
 
 using namespace ctol;
 

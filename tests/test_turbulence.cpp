@@ -7,9 +7,9 @@
 
 #include <catch2/catch.hpp>
 
-#include "ctol/errors.hpp"
-#include "ctol/plant.hpp"
-#include "ctol/turbulence.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/model/plant.hpp"
+#include "ctol/model/turbulence.hpp"
 
 using namespace ctol;
 

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "closed_loop_cases.hpp"
-#include "ctol/normal_form.hpp"
+#include "ctol/model/normal_form.hpp"
 
 namespace {
 

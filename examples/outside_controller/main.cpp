@@ -14,10 +14,10 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
-#include <ctol/care.hpp>
-#include <ctol/dynamics.hpp>
-#include <ctol/scoreboard.hpp>
-#include <ctol/trim.hpp>
+#include <ctol/linalg/care.hpp>
+#include <ctol/model/dynamics.hpp>
+#include <ctol/scoreboard/scoreboard.hpp>
+#include <ctol/model/trim.hpp>
 
 namespace {
 

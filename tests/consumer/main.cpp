@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <memory>
 
-#include "ctol/plant.hpp"
-#include "ctol/simulation.hpp"
-#include "ctol/tracking_controller.hpp"
-#include "ctol/trim.hpp"
+#include "ctol/model/plant.hpp"
+#include "ctol/simulation/simulation.hpp"
+#include "ctol/control/tracking_controller.hpp"
+#include "ctol/model/trim.hpp"
 
 int main() {
   const ctol::Plant plant(ctol::dc8_default());

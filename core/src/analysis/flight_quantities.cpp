@@ -1,4 +1,4 @@
-#include "ctol/flight_quantities.hpp"
+#include "ctol/analysis/flight_quantities.hpp"
 
 #include <cmath>
 

@@ -1,6 +1,6 @@
-#include "ctol/robust_stability.hpp"
+#include "ctol/analysis/robust_stability.hpp"
 
-#include "ctol/results_io.hpp"
+#include "ctol/results/results_io.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,9 +16,9 @@
 #include <Eigen/SVD>
 #include <nlohmann/json.hpp>
 
-#include "ctol/care.hpp"
-#include "ctol/eigenvalues.hpp"
-#include "ctol/errors.hpp"
+#include "ctol/linalg/care.hpp"
+#include "ctol/linalg/eigenvalues.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 namespace {

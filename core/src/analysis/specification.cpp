@@ -1,4 +1,4 @@
-#include "ctol/specification.hpp"
+#include "ctol/analysis/specification.hpp"
 
 #include <algorithm>
 #include <array>
@@ -9,8 +9,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/flight_quantities.hpp"
-#include "ctol/terrain_command.hpp"
+#include "ctol/analysis/flight_quantities.hpp"
+#include "ctol/reference/terrain_command.hpp"
 
 namespace ctol {
 

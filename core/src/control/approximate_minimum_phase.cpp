@@ -1,4 +1,4 @@
-#include "ctol/approximate_minimum_phase.hpp"
+#include "ctol/control/approximate_minimum_phase.hpp"
 
 #include <array>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
-#include "ctol/dual.hpp"
-#include "ctol/errors.hpp"
+#include "ctol/linalg/dual.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 namespace {

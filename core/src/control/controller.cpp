@@ -1,8 +1,8 @@
-#include "ctol/controller.hpp"
+#include "ctol/control/controller.hpp"
 
 #include <fmt/format.h>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 

@@ -1,12 +1,12 @@
-#include "ctol/gain_fit.hpp"
+#include "ctol/control/gain_fit.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 #include <Eigen/Cholesky>
 
-#include "ctol/care.hpp"
-#include "ctol/errors.hpp"
+#include "ctol/linalg/care.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 

@@ -1,11 +1,11 @@
-#include "ctol/integral_tracking_controller.hpp"
+#include "ctol/control/integral_tracking_controller.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 namespace {

@@ -1,4 +1,4 @@
-#include "ctol/collocation_inversion.hpp"
+#include "ctol/inversion/collocation_inversion.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 #include <Eigen/Core>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 #include "inversion_history.hpp"
 
 namespace ctol {

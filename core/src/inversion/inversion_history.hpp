@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "ctol/stable_inversion.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 
 namespace ctol {
 

@@ -12,7 +12,7 @@
 
 #include <fmt/format.h>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 #include "inversion_history.hpp"
 #include "scratch_buffers.hpp"
 

@@ -7,7 +7,7 @@
 #include <memory>
 #include <vector>
 
-#include "ctol/stable_inversion.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 
 namespace ctol {
 

@@ -1,4 +1,4 @@
-#include "ctol/preview_inversion.hpp"
+#include "ctol/inversion/preview_inversion.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 #include "picard_on_grid.hpp"
 
 namespace ctol {

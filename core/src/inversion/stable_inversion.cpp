@@ -1,4 +1,4 @@
-#include "ctol/stable_inversion.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 
 #include <algorithm>
 #include <array>
@@ -14,9 +14,9 @@
 #include <emmintrin.h>
 #endif
 
-#include "ctol/control_transform.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/normal_form.hpp"
+#include "ctol/model/control_transform.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/model/normal_form.hpp"
 #include "picard_on_grid.hpp"
 #include "scratch_buffers.hpp"
 

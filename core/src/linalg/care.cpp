@@ -1,6 +1,6 @@
 // The public CARE and LQR entry points: input checks, then dispatch to the solver instantiated
 // for the size (care_steps.hpp, one translation unit per size).
-#include "ctol/care.hpp"
+#include "ctol/linalg/care.hpp"
 
 #include <cmath>
 #include <complex>
@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 
 #include "care_internal.hpp"
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 namespace care_detail {

@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "ctol/care.hpp"
+#include "ctol/linalg/care.hpp"
 
 namespace ctol::care_detail {
 

@@ -1,7 +1,7 @@
-// The one instantiation of Eigen::EigenSolver for 4x4 matrices in the suite (ctol/eigenvalues.hpp
+// The one instantiation of Eigen::EigenSolver for 4x4 matrices in the suite (ctol/linalg/eigenvalues.hpp
 // says why); the dynamic size has its own unit, eigenvalues_dynamic.cpp, so that neither needs
 // the memory of both.
-#include "ctol/eigenvalues.hpp"
+#include "ctol/linalg/eigenvalues.hpp"
 
 #include <Eigen/Eigenvalues>
 

@@ -1,8 +1,8 @@
-// The one instantiation of Eigen::EigenSolver for dynamic sizes in the suite (ctol/eigenvalues.hpp
+// The one instantiation of Eigen::EigenSolver for dynamic sizes in the suite (ctol/linalg/eigenvalues.hpp
 // says why); the 4x4 one is in eigenvalues.cpp.
 #include <Eigen/Eigenvalues>
 
-#include "ctol/eigenvalues.hpp"
+#include "ctol/linalg/eigenvalues.hpp"
 
 namespace ctol {
 

@@ -1,4 +1,4 @@
-#include "ctol/actuators.hpp"
+#include "ctol/model/actuators.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 

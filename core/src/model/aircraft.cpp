@@ -1,11 +1,11 @@
-#include "ctol/aircraft.hpp"
+#include "ctol/model/aircraft.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 #include "aircraft_fields.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/trim.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/model/trim.hpp"
 
 namespace ctol {
 

@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "ctol/aircraft.hpp"
+#include "ctol/model/aircraft.hpp"
 
 namespace ctol::aircraft_fields {
 

@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "aircraft_fields.hpp"
-#include "ctol/aircraft.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/results_io.hpp"
+#include "ctol/model/aircraft.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/results/results_io.hpp"
 
 namespace ctol {
 

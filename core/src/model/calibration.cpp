@@ -1,12 +1,12 @@
-#include "ctol/calibration.hpp"
+#include "ctol/model/calibration.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 #include <Eigen/LU>
 
-#include "ctol/errors.hpp"
-#include "ctol/normal_form.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/model/normal_form.hpp"
 
 namespace ctol {
 

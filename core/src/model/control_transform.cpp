@@ -1,10 +1,10 @@
-#include "ctol/control_transform.hpp"
+#include "ctol/model/control_transform.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 

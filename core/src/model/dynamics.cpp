@@ -1,10 +1,10 @@
-#include "ctol/dynamics.hpp"
+#include "ctol/model/dynamics.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 

@@ -1,11 +1,11 @@
-#include "ctol/equation_slips.hpp"
+#include "ctol/model/equation_slips.hpp"
 
 #include <array>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 namespace {

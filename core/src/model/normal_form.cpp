@@ -1,10 +1,10 @@
-#include "ctol/normal_form.hpp"
+#include "ctol/model/normal_form.hpp"
 
 #include <cmath>
 
 #include <nlohmann/json.hpp>
 
-#include "ctol/control_transform.hpp"
+#include "ctol/model/control_transform.hpp"
 
 namespace ctol {
 

@@ -1,10 +1,10 @@
-#include "ctol/perturbation.hpp"
+#include "ctol/model/perturbation.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 namespace {

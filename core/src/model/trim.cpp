@@ -1,11 +1,11 @@
-#include "ctol/trim.hpp"
+#include "ctol/model/trim.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "ctol/control_transform.hpp"
-#include "ctol/errors.hpp"
+#include "ctol/model/control_transform.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 

@@ -1,4 +1,4 @@
-#include "ctol/turbulence.hpp"
+#include "ctol/model/turbulence.hpp"
 
 #include <array>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 namespace {

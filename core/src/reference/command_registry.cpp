@@ -1,4 +1,4 @@
-#include "ctol/command_registry.hpp"
+#include "ctol/reference/command_registry.hpp"
 
 #include <nlohmann/json.hpp>
 

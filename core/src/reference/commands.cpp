@@ -1,4 +1,4 @@
-#include "ctol/commands.hpp"
+#include "ctol/reference/commands.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -6,8 +6,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/command_registry.hpp"
-#include "ctol/errors.hpp"
+#include "ctol/reference/command_registry.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 

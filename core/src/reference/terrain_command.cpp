@@ -1,4 +1,4 @@
-#include "ctol/terrain_command.hpp"
+#include "ctol/reference/terrain_command.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 

@@ -2,8 +2,8 @@
 // The registry checks the parameters against the list below; the factory reads the profile.
 #include <nlohmann/json.hpp>
 
-#include "ctol/command_registry.hpp"
-#include "ctol/terrain_command.hpp"
+#include "ctol/reference/command_registry.hpp"
+#include "ctol/reference/terrain_command.hpp"
 
 namespace ctol {
 namespace {

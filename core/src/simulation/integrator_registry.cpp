@@ -1,4 +1,4 @@
-#include "ctol/integrator_registry.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
 
 #include <nlohmann/json.hpp>
 

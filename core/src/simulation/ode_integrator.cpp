@@ -1,13 +1,13 @@
 // integrate_ode: checks the arguments and hands them to the method's driver (ode_sundials.cpp for
 // CVODE and ARKODE, ode_dop853.cpp); the pieces every driver shares.
-#include "ctol/ode_integrator.hpp"
+#include "ctol/simulation/ode_integrator.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 #include "ode_integrator_internal.hpp"
 
 namespace ctol {

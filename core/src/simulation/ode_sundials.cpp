@@ -18,7 +18,7 @@
 #include <string>
 #include <type_traits>
 
-#include "ctol/errors.hpp"
+#include "ctol/foundation/errors.hpp"
 #include "ode_integrator_internal.hpp"
 
 namespace ctol::ode_internal {

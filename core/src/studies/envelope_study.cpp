@@ -1,4 +1,4 @@
-#include "ctol/envelope_study.hpp"
+#include "ctol/studies/envelope_study.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -9,11 +9,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/collocation_inversion.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/integrator_registry.hpp"
-#include "ctol/methods.hpp"
-#include "ctol/stable_inversion.hpp"
+#include "ctol/inversion/collocation_inversion.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
+#include "ctol/controllers/methods.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 #include "study_common.hpp"
 
 namespace ctol {

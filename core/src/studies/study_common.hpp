@@ -11,9 +11,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/actuators.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/sweep.hpp"
+#include "ctol/model/actuators.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/sweep/sweep.hpp"
 
 namespace ctol::study {
 

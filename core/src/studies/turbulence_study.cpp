@@ -1,4 +1,4 @@
-#include "ctol/turbulence_study.hpp"
+#include "ctol/studies/turbulence_study.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,11 +8,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/controller_registry.hpp"
-#include "ctol/errors.hpp"
-#include "ctol/integrator_registry.hpp"
-#include "ctol/methods.hpp"
-#include "ctol/robustness_study.hpp"
+#include "ctol/controllers/controller_registry.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
+#include "ctol/controllers/methods.hpp"
+#include "ctol/studies/robustness_study.hpp"
 #include "study_common.hpp"
 
 namespace ctol {

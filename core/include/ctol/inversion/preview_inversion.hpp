@@ -1,0 +1,78 @@
+// Preview-limited stable inversion (Zou and Devasia 1999, for the internal dynamics (40)-(42)):
+// a feedforward theta*(t) that uses only the command over [t, t + Tp]. On a receding window,
+// recomputed every `interval_s`, the bounded solution of theta'' = F(theta, theta', t) with the
+// stable mode carried forward from the window before and no unstable mode at the window's end
+// (docs/theory.md says why). As Tp grows it tends to the noncausal solution of invert_picard,
+// the error falling as exp(-unstable_eigenvalue Tp).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/control/tracking_controller.hpp"
+
+namespace ctol {
+
+// The saddle's modal coordinates of a pitch state: theta - trim = stable + unstable,
+// theta' = ls stable + lu unstable.
+struct SaddleModes {
+  double stable = 0.0;
+  double unstable = 0.0;
+};
+SaddleModes saddle_modes(const SaddleDynamics& dynamics, double theta, double theta_dot);
+
+// One window: the bounded solution on [start_s, start_s + preview_s] (grid of make_inversion_grid
+// with the dynamics' breakpoints inside as knots) whose stable mode at start_s is
+// `stable_start` and whose unstable mode at the end is zero: the end lies on the stable
+// manifold of the trim, linearised, which is where the noncausal solution is as t -> +inf.
+// F is evaluated only inside the window. Picard as invert_picard (options.step_s,
+// tolerance_rad, max_iterations, stencil_points, compute_residual); InversionError when it
+// fails, InputError for a window that is not positive.
+BoundedSolution invert_window(const SaddleDynamics& dynamics, double start_s, double preview_s,
+                              double stable_start, const InversionOptions& options = {});
+
+struct PreviewOptions {
+  double preview_s = 2.0;    // Tp: how far ahead the command is known
+  double interval_s = 0.02;  // windows start at k * interval_s; at most preview_s / 2
+  InversionOptions inversion{.compute_residual = false};  // of each window
+};
+
+// theta*(t) from the windows W_k on [t_k, t_k + Tp], t_k = k * interval: on [t_k, t_k+1) the blend
+// (1 - s) W_k-1 + s W_k, s the quintic smoothstep of (t - t_k) / interval, so theta* is C2 between
+// the command's breakpoints and uses at t only the command up to t_k + Tp <= t + Tp. W_k starts
+// with the stable mode of the blend at t_k (that is W_k-1 there). The first window is the last
+// one that still sees level flight only (trim before it); windows stop once the manoeuvre has
+// ended and the stable mode has decayed by the truncation tolerance (choose_horizon), trim after.
+// All windows are computed in the constructor and only their first 2 intervals kept, so at() is
+// two quintic Hermite evaluations. Deterministic: a pure function of the dynamics and options.
+class PreviewPitchReference final : public PitchReference {
+ public:
+  PreviewPitchReference(const SaddleDynamics& dynamics, const PreviewOptions& options);
+  PitchReferencePoint at(double t) const override;
+  nlohmann::json describe() const override;
+
+  const PreviewOptions& options() const { return options_; }
+  std::size_t windows() const { return windows_.size(); }
+  double first_window_s() const { return start_s(first_); }
+  int max_iterations() const { return max_iterations_; }  // of the windows' Picard iterations
+
+ private:
+  double start_s(long k) const { return static_cast<double>(k) * options_.interval_s; }
+  // W_k at t (trim outside the windows computed).
+  PitchReferencePoint window_at(long k, double t) const;
+
+  PreviewOptions options_;
+  double trim_theta_ = 0.0;
+  long first_ = 0;  // index k of windows_[0]
+  std::vector<BoundedPitchReference> windows_;
+  int max_iterations_ = 0;
+};
+
+// {"preview_s", "interval_s"} checked: InputError unless 0 < interval <= preview / 2 and both
+// finite.
+void check_preview_options(const PreviewOptions& options);
+
+}  // namespace ctol

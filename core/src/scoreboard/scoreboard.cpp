@@ -1,0 +1,407 @@
+// The scoreboard's runs: every scenario x method, each row holding what happened, whatever it
+// was. The shared part of a scenario (the file, its specification, the stable inversion along
+// its command) is prepared once, then the cells run on a pool of threads.
+#include "ctol/scoreboard/scoreboard.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "ctol/foundation/errors.hpp"
+#include "ctol/analysis/flight_quantities.hpp"
+#include "ctol/controllers/methods.hpp"
+#include "ctol/foundation/parameters.hpp"
+#include "ctol/scenario/scenario.hpp"
+#include "ctol/reference/terrain_command.hpp"
+
+namespace ctol {
+namespace {
+
+constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
+
+// CPU time of the calling thread: the cells run side by side, so the process's clock would
+// count the others'.
+double thread_cpu_seconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+// Runs body(i) for i in [0, n) on `threads` threads; body never throws.
+void parallel_for(std::size_t n, unsigned threads, const std::function<void(std::size_t)>& body) {
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t i = next++; i < n; i = next++) body(i);
+  };
+  const unsigned count = static_cast<unsigned>(std::min<std::size_t>(std::max(1u, threads), n));
+  std::vector<std::thread> pool;
+  for (unsigned k = 1; k < count; ++k) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+}
+
+// What every run of one scenario shares.
+struct PreparedScenario {
+  Scenario scenario;
+  Specification spec;
+  std::shared_ptr<const BoundedPitchReference> feedforward;  // null when the inversion failed
+  std::exception_ptr inversion_failure;                      // its error then
+  double inversion_cpu_time_s = 0.0;
+};
+
+// Reads the file and its specification (InputError for either), and a specification that the
+// scenario's run could not be judged by.
+PreparedScenario prepared_from(Scenario scenario) {
+  const std::filesystem::path file = scenario.file;
+  PreparedScenario p{std::move(scenario), {}, {}, nullptr, 0.0};
+  const std::string where = fmt::format("scenario file '{}': spec", file.string());
+  p.spec = specification_from_json(*p.scenario.spec, where);
+  if (p.spec.settled_error && p.spec.settled_error->after_s > p.scenario.duration_s) {
+    throw InputError(fmt::format("{}.settled_error.after_s = {} s: the run ends at {} s", where,
+                                 p.spec.settled_error->after_s, p.scenario.duration_s));
+  }
+  if (p.spec.height_above_ground_m &&
+      !dynamic_cast<const TerrainCommand*>(p.scenario.command.get())) {
+    throw InputError(where + ".height_above_ground_m: the command has no ground (not terrain)");
+  }
+  return p;
+}
+
+PreparedScenario read_prepared(const std::filesystem::path& file) {
+  return prepared_from(read_scenario_file(file));
+}
+
+// The stable inversion along the command, shared by the methods that feed it forward and by an
+// exact start. Its failure is not the scenario's: it is the row of each method that needs it.
+void compute_feedforward(PreparedScenario& p) {
+  const double start = thread_cpu_seconds();
+  try {
+    p.feedforward = feedforward_reference(design_model(p.scenario), p.scenario.command,
+                                          design_airspeed_mps(p.scenario));
+  } catch (const InversionError&) {
+    p.inversion_failure = std::current_exception();
+  }
+  p.inversion_cpu_time_s = thread_cpu_seconds() - start;
+}
+
+DesignContext design_context(const PreparedScenario& p) {
+  const Scenario& s = p.scenario;
+  DesignContext context{.design_model = design_model(s),
+                        .command = s.command,
+                        .airspeed_mps = design_airspeed_mps(s)};
+  if (s.initial_state == InitialStateKind::trim) {
+    context.start_trim = trim_level_flight(scale(s.flown_aircraft), start_airspeed_mps(s));
+  }
+  if (s.actuators.mode != ActuatorMode::ideal) context.limits = s.actuators.limits;
+  context.feedforward = p.feedforward;
+  return context;
+}
+
+// The class of an exception thrown while a controller was designed or flown.
+Verdict verdict_of_exception(const std::exception_ptr& error, std::string& message) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const InversionError& e) {
+    message = e.what();
+    return Verdict::inversion_failed;
+  } catch (const SimulationError& e) {
+    message = e.what();
+    return verdict_of(e.kind());
+  } catch (const TransformError& e) {
+    message = e.what();
+    return Verdict::transform_infeasible;
+  } catch (const std::exception& e) {
+    message = e.what();
+  } catch (...) {
+    message = "an exception that is not a std::exception";
+  }
+  return Verdict::controller_error;
+}
+
+// What the row reports of the flight besides the specification's margins.
+void add_flight_figures(ScoreboardRow& row, const SimulationResult& result, const Plant& plant) {
+  if (result.samples.empty()) return;
+  const TrackingMetrics tracking = tracking_metrics(result);
+  row.max_total_error_m = tracking.max_total_error_m;
+  row.rms_total_error_m = tracking.rms_total_error_m;
+  row.simulated_s = result.samples.back().t;
+  double peak_u = -INFINITY, min_u = INFINITY, peak_elevator = 0.0, peak_rate = 0.0;
+  double alpha_min = INFINITY, alpha_max = -INFINITY, n_min = INFINITY, n_max = -INFINITY;
+  double previous_elevator = NAN, previous_t = NAN;
+  for (const TrajectorySample& sample : result.samples) {
+    const FlightQuantities q = flight_quantities(plant, sample);
+    peak_u = std::max(peak_u, q.thrust_to_weight);
+    min_u = std::min(min_u, q.thrust_to_weight);
+    alpha_min = std::min(alpha_min, q.angle_of_attack_rad);
+    alpha_max = std::max(alpha_max, q.angle_of_attack_rad);
+    n_min = std::min(n_min, q.load_factor_g);
+    n_max = std::max(n_max, q.load_factor_g);
+    peak_elevator = std::max(peak_elevator, std::abs(q.elevator_rad));
+    if (!std::isnan(previous_t) && q.t_s > previous_t) {
+      const double rate = (q.elevator_rad - previous_elevator) / (q.t_s - previous_t);
+      peak_rate = std::max(peak_rate, std::abs(rate));
+    }
+    previous_elevator = q.elevator_rad;
+    previous_t = q.t_s;
+  }
+  row.peak_thrust_to_weight = peak_u;
+  row.min_thrust_to_weight = min_u;
+  row.min_angle_of_attack_deg = alpha_min * kDegreesPerRadian;
+  row.max_angle_of_attack_deg = alpha_max * kDegreesPerRadian;
+  row.min_load_factor_g = n_min;
+  row.max_load_factor_g = n_max;
+  row.peak_elevator_deg = plant.knows_elevator() ? peak_elevator * kDegreesPerRadian : NAN;
+  row.peak_elevator_rate_degps = plant.knows_elevator() ? peak_rate * kDegreesPerRadian : NAN;
+}
+
+void set_evaluation(ScoreboardRow& row, const SpecificationEvaluation& evaluation) {
+  row.verdict = evaluation.verdict;
+  row.message = evaluation.message;
+  row.failed_at_s = evaluation.failed_at_s.value_or(NAN);
+  row.margins = evaluation.margins;
+  if (const LimitMargin* worst = evaluation.worst()) {
+    row.worst_limit = worst->limit;
+    row.worst_margin = worst->margin;
+    row.worst_unit = worst->unit;
+    row.worst_relative_margin = worst->relative_margin;
+  }
+}
+
+// One cell: design, start, run, judge. Whatever throws ends up in the row. The samples flown
+// go to `kept` when given.
+ScoreboardRow run_cell(const PreparedScenario& p, const std::string& method,
+                       const ControllerFactory& make,
+                       std::optional<SimulationResult>* kept = nullptr) {
+  ScoreboardRow row;
+  row.scenario = p.scenario.name;
+  row.method = method;
+  const double start = thread_cpu_seconds();
+  const Plant plant = flown_plant(p.scenario);
+  std::optional<SimulationResult> result;
+  try {
+    const std::unique_ptr<Controller> controller = make(design_context(p));
+    if (p.scenario.initial_state == InitialStateKind::exact_start && !p.feedforward) {
+      std::rethrow_exception(p.inversion_failure);  // the start is the inversion's
+    }
+    const State x0 = initial_state(p.scenario, p.feedforward.get());
+    SimulationOptions options = simulation_options(p.scenario);
+    options.stop_at_failure = true;
+    result = simulate_closed_loop(plant, *controller, x0, options);
+    set_evaluation(row, evaluate(p.spec, *result, plant, *p.scenario.command));
+  } catch (...) {
+    std::string message;
+    const Verdict verdict = verdict_of_exception(std::current_exception(), message);
+    set_evaluation(row, evaluation_without_run(verdict, message));
+  }
+  if (result) {
+    try {
+      add_flight_figures(row, *result, plant);
+    } catch (const std::exception& e) {  // a sample at zero speed: the run says so already
+      if (row.message.empty()) row.message = e.what();
+    }
+    if (!result->failure) {  // a run that stopped early has no statistics
+      row.steps = result->statistics.steps;
+      row.rhs_evaluations = result->statistics.rhs_evaluations;
+    }
+  }
+  row.cpu_time_s = thread_cpu_seconds() - start;
+  if (kept) *kept = std::move(result);
+  return row;
+}
+
+ScoreboardRow run_cell(const PreparedScenario& p, const std::string& method) {
+  return run_cell(p, method, [&](const DesignContext& context) {
+    return make_controller(method, context, nlohmann::json::object());
+  });
+}
+
+std::vector<std::string> chosen_methods(const std::vector<std::string>& requested) {
+  const ControllerRegistry& registry = ControllerRegistry::instance();
+  if (requested.empty()) return registry.names();
+  for (const std::string& name : requested) registry.find(name);  // InputError when unknown
+  std::vector<std::string> ordered;                               // the registry's order, each once
+  for (const std::string& name : registry.names()) {
+    if (std::find(requested.begin(), requested.end(), name) != requested.end()) {
+      ordered.push_back(name);
+    }
+  }
+  return ordered;
+}
+
+std::vector<std::filesystem::path> chosen_files(const std::filesystem::path& folder,
+                                                const std::vector<std::string>& requested) {
+  const std::vector<std::filesystem::path> all = scenario_files(folder);
+  if (requested.empty()) return all;
+  std::vector<std::filesystem::path> chosen;
+  for (const std::filesystem::path& file : all) {
+    const std::string name = file.stem().string();
+    if (std::find(requested.begin(), requested.end(), name) != requested.end()) {
+      chosen.push_back(file);
+    }
+  }
+  for (const std::string& name : requested) {
+    if (std::none_of(all.begin(), all.end(),
+                     [&](const std::filesystem::path& f) { return f.stem() == name; })) {
+      std::vector<std::string> names;
+      for (const auto& f : all) names.push_back(f.stem().string());
+      throw InputError(fmt::format("unknown scenario '{}' in '{}' (known: {})", name,
+                                   folder.string(), detail::join_names(names)));
+    }
+  }
+  return chosen;
+}
+
+std::vector<PreparedScenario> prepare_all(const std::vector<std::filesystem::path>& files,
+                                          unsigned threads) {
+  std::vector<PreparedScenario> prepared;
+  for (const std::filesystem::path& file : files) prepared.push_back(read_prepared(file));
+  parallel_for(prepared.size(), threads, [&](std::size_t i) { compute_feedforward(prepared[i]); });
+  return prepared;
+}
+
+unsigned thread_count(unsigned requested) {
+  return requested ? requested : std::max(1u, std::thread::hardware_concurrency());
+}
+
+}  // namespace
+
+std::vector<std::filesystem::path> scenario_files(const std::filesystem::path& folder) {
+  std::error_code error;
+  if (!std::filesystem::is_directory(folder, error)) {
+    throw InputError(fmt::format("scenario folder '{}' does not exist", folder.string()));
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".json") {
+      files.push_back(entry.path());
+    }
+  }
+  if (files.empty()) {
+    throw InputError(fmt::format("scenario folder '{}' has no *.json file", folder.string()));
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+Scoreboard run_scoreboard(const ScoreboardOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  Scoreboard board;
+  board.scenario_folder = std::filesystem::absolute(options.scenario_folder).lexically_normal();
+  board.methods = chosen_methods(options.methods);
+  const std::vector<std::filesystem::path> files =
+      chosen_files(options.scenario_folder, options.scenarios);
+  const unsigned threads = thread_count(options.threads);
+  const std::vector<PreparedScenario> prepared = prepare_all(files, threads);
+  for (const PreparedScenario& p : prepared) {
+    board.scenarios.push_back(p.scenario.name);
+    board.inversion_cpu_time_s.push_back(p.inversion_cpu_time_s);
+  }
+  const std::size_t total = prepared.size() * board.methods.size();
+  board.rows.resize(total);
+  std::mutex progress_mutex;
+  std::size_t done = 0;
+  parallel_for(total, threads, [&](std::size_t i) {
+    const PreparedScenario& p = prepared[i / board.methods.size()];
+    board.rows[i] = run_cell(p, board.methods[i % board.methods.size()]);
+    const std::lock_guard lock(progress_mutex);
+    ++done;
+    if (options.progress) options.progress(done, total, board.rows[i]);
+  });
+  board.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return board;
+}
+
+ScoreboardRow run_scoreboard_cell(const std::filesystem::path& scenario_file,
+                                  const std::string& method) {
+  ControllerRegistry::instance().find(method);
+  PreparedScenario p = read_prepared(scenario_file);
+  compute_feedforward(p);
+  return run_cell(p, method);
+}
+
+ScenarioRun run_scenario(const Scenario& scenario, const std::string& method,
+                         const nlohmann::json& parameters) {
+  checked_parameters(parameters, ControllerRegistry::instance().find(method).parameters,
+                     "parameters");
+  return run_scenario(scenario, method, [&](const DesignContext& context) {
+    return make_controller(method, context, parameters);
+  });
+}
+
+ScenarioRun run_scenario(const Scenario& scenario, const std::string& method,
+                         const ControllerFactory& make) {
+  PreparedScenario p = prepared_from(scenario);
+  compute_feedforward(p);
+  ScenarioRun run;
+  run.row = run_cell(p, method, make, &run.result);
+  run.inversion_cpu_time_s = p.inversion_cpu_time_s;
+  return run;
+}
+
+nlohmann::json to_json(const Scoreboard& board) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const ScoreboardRow& row : board.rows) rows.push_back(to_json(row));
+  return {{"schema", "ctol-scoreboard"},
+          {"schema_version", kScoreboardSchemaVersion},
+          {"scenario_folder", board.scenario_folder.string()},
+          {"scenarios", board.scenarios},
+          {"methods", board.methods},
+          {"inversion_cpu_time_s", board.inversion_cpu_time_s},
+          {"rows", std::move(rows)}};
+}
+
+std::vector<ScoreboardDifference> verify_scoreboard(
+    const nlohmann::json& results, const std::filesystem::path& scenario_folder, double tolerance,
+    unsigned threads, const std::function<void(std::size_t, std::size_t)>& progress) {
+  if (!results.is_object() || results.value("schema", "") != "ctol-scoreboard" ||
+      results.value("schema_version", 0) != kScoreboardSchemaVersion || !results.contains("rows") ||
+      !results["rows"].is_array()) {
+    throw InputError(
+        fmt::format("not a scoreboard of schema version {} (schema, "
+                    "schema_version and rows expected)",
+                    kScoreboardSchemaVersion));
+  }
+  const std::filesystem::path folder =
+      scenario_folder.empty() ? std::filesystem::path(results.value("scenario_folder", ""))
+                              : scenario_folder;
+  const nlohmann::json& rows = results["rows"];
+  std::vector<ScoreboardRow> recorded;
+  std::vector<std::filesystem::path> files;  // each scenario once, in the order of the rows
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    recorded.push_back(scoreboard_row_from_json(rows[i], fmt::format("rows[{}]", i)));
+    ControllerRegistry::instance().find(recorded.back().method);  // InputError when unknown
+    const std::filesystem::path file = folder / (recorded.back().scenario + ".json");
+    if (std::find(files.begin(), files.end(), file) == files.end()) files.push_back(file);
+  }
+  const std::vector<PreparedScenario> prepared = prepare_all(files, thread_count(threads));
+  std::vector<ScoreboardRow> reruns(recorded.size());
+  std::mutex progress_mutex;
+  std::size_t done = 0;
+  parallel_for(recorded.size(), thread_count(threads), [&](std::size_t i) {
+    const auto where =
+        std::find(files.begin(), files.end(), folder / (recorded[i].scenario + ".json"));
+    reruns[i] =
+        run_cell(prepared[static_cast<std::size_t>(where - files.begin())], recorded[i].method);
+    const std::lock_guard lock(progress_mutex);
+    ++done;
+    if (progress) progress(done, recorded.size());
+  });
+  std::vector<ScoreboardDifference> differences;
+  for (std::size_t i = 0; i < recorded.size(); ++i) {
+    for (ScoreboardDifference& d : scoreboard_row_differences(recorded[i], reruns[i], tolerance)) {
+      differences.push_back(std::move(d));
+    }
+  }
+  return differences;
+}
+
+}  // namespace ctol
