@@ -6,8 +6,8 @@
 
 #include "closed_loop_cases.hpp"
 #include "ctol/inversion/collocation_inversion.hpp"
-#include "ctol/simulation/simulation.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/simulation/simulation.hpp"
 
 namespace {
 

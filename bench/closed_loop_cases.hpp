@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "ctol/control/tracking_controller.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/simulation/ode_integrator.hpp"
 #include "ctol/simulation/simulation.hpp"
-#include "ctol/inversion/stable_inversion.hpp"
-#include "ctol/control/tracking_controller.hpp"
 
 namespace ctol::bench {
 

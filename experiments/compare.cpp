@@ -15,12 +15,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ctol/analysis/robust_stability.hpp"
 #include "ctol/controllers/controller_registry.hpp"
-#include "ctol/foundation/errors.hpp"
 #include "ctol/controllers/methods.hpp"
+#include "ctol/foundation/errors.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/results_io.hpp"
-#include "ctol/analysis/robust_stability.hpp"
 #include "ctol/simulation/simulation.hpp"
 #include "experiment_common.hpp"
 

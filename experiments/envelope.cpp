@@ -7,8 +7,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/model/actuators.hpp"
 #include "ctol/inversion/collocation_inversion.hpp"
+#include "ctol/model/actuators.hpp"
 #include "ctol/studies/envelope_study.hpp"
 #include "experiment_common.hpp"
 #include "sweep_cli.hpp"

@@ -13,8 +13,8 @@
 
 #include "ctol/controllers/controller_registry.hpp"
 #include "ctol/foundation/errors.hpp"
-#include "ctol/simulation/integrator_registry.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
 #include "ctol/sweep/sweep.hpp"
 
 namespace ctol::experiments {

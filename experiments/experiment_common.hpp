@@ -10,12 +10,12 @@
 
 #include <CLI/CLI.hpp>
 
-#include "ctol/model/aircraft.hpp"
-#include "ctol/reference/commands.hpp"
-#include "ctol/model/equation_slips.hpp"
-#include "ctol/simulation/ode_integrator.hpp"
-#include "ctol/scenario/scenario.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/model/aircraft.hpp"
+#include "ctol/model/equation_slips.hpp"
+#include "ctol/reference/commands.hpp"
+#include "ctol/scenario/scenario.hpp"
+#include "ctol/simulation/ode_integrator.hpp"
 
 namespace ctol::experiments {
 

@@ -9,12 +9,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ctol/control/tracking_controller.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/model/normal_form.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/results_io.hpp"
 #include "ctol/simulation/simulation.hpp"
-#include "ctol/control/tracking_controller.hpp"
 #include "experiment_common.hpp"
 
 namespace {

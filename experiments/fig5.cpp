@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/inversion/collocation_inversion.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/results_io.hpp"
-#include "ctol/inversion/stable_inversion.hpp"
 #include "experiment_common.hpp"
 
 namespace {

@@ -4,8 +4,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "ctol/linalg/eigenvalues.hpp"
 #include "ctol/control/gain_fit.hpp"
+#include "ctol/linalg/eigenvalues.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/results_io.hpp"
 #include "experiment_common.hpp"

@@ -11,13 +11,13 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/studies/envelope_study.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/result_folder.hpp"
+#include "ctol/studies/envelope_study.hpp"
 #include "ctol/studies/robustness_study.hpp"
-#include "ctol/sweep/sweep.hpp"
 #include "ctol/studies/turbulence_study.hpp"
+#include "ctol/sweep/sweep.hpp"
 #include "experiment_common.hpp"
 
 namespace {

@@ -10,9 +10,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/studies/preview_study.hpp"
 #include "ctol/results/result_folder.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/studies/preview_study.hpp"
 #include "experiment_common.hpp"
 #include "sweep_cli.hpp"
 

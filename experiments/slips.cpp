@@ -14,12 +14,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ctol/control/tracking_controller.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/results_io.hpp"
 #include "ctol/simulation/simulation.hpp"
-#include "ctol/inversion/stable_inversion.hpp"
-#include "ctol/control/tracking_controller.hpp"
 #include "experiment_common.hpp"
 
 namespace {

@@ -13,9 +13,9 @@
 #include <pybind11/stl/filesystem.h>
 #include <nlohmann/json.hpp>
 
+#include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/reference/commands.hpp"
 #include "ctol/scoreboard/scoreboard.hpp"
-#include "ctol/inversion/stable_inversion.hpp"
 
 namespace ctol::python {
 

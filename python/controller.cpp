@@ -10,8 +10,8 @@
 #include <fmt/format.h>
 
 #include "bindings.hpp"
-#include "ctol/model/actuators.hpp"
 #include "ctol/controllers/controller_registry.hpp"
+#include "ctol/model/actuators.hpp"
 #include "ctol/model/dynamics.hpp"
 
 namespace ctol::python {

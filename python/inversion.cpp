@@ -3,8 +3,8 @@
 #include <filesystem>
 
 #include "bindings.hpp"
-#include "ctol/reference/command_registry.hpp"
 #include "ctol/controllers/methods.hpp"
+#include "ctol/reference/command_registry.hpp"
 
 namespace ctol::python {
 namespace {

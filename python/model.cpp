@@ -7,8 +7,8 @@
 #include <Eigen/Core>
 
 #include "bindings.hpp"
-#include "ctol/model/aircraft.hpp"
 #include "ctol/linalg/care.hpp"
+#include "ctol/model/aircraft.hpp"
 #include "ctol/model/control_transform.hpp"
 #include "ctol/model/normal_form.hpp"
 #include "ctol/model/trim.hpp"

@@ -3,11 +3,11 @@
 #include <filesystem>
 
 #include "bindings.hpp"
-#include "ctol/reference/command_registry.hpp"
 #include "ctol/controllers/controller_registry.hpp"
-#include "ctol/simulation/integrator_registry.hpp"
 #include "ctol/controllers/methods.hpp"
+#include "ctol/reference/command_registry.hpp"
 #include "ctol/scenario/scenario.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
 
 namespace ctol::python {
 namespace {

@@ -10,8 +10,8 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/model/aircraft.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/model/aircraft.hpp"
 #include "ctol/results/results_io.hpp"
 #include "resource_limits.hpp"
 #include "temporary_folder.hpp"

@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/control/approximate_minimum_phase.hpp"
-#include "ctol/linalg/dual.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/linalg/dual.hpp"
 #include "ctol/simulation/simulation.hpp"
 
 using namespace ctol;

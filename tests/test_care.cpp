@@ -7,9 +7,9 @@
 
 #include <Eigen/Dense>
 
+#include "ctol/foundation/errors.hpp"
 #include "ctol/linalg/care.hpp"
 #include "ctol/linalg/eigenvalues.hpp"
-#include "ctol/foundation/errors.hpp"
 
 namespace {
 

@@ -7,11 +7,11 @@
 #include <cstddef>
 #include <numbers>
 
-#include "ctol/model/aircraft.hpp"
-#include "ctol/inversion/collocation_inversion.hpp"
-#include "ctol/reference/commands.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/inversion/collocation_inversion.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/model/aircraft.hpp"
+#include "ctol/reference/commands.hpp"
 
 using ctol::BoundedSolution;
 using ctol::CollocationOptions;

@@ -3,8 +3,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "ctol/reference/commands.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/reference/commands.hpp"
 
 using namespace ctol;
 

@@ -3,8 +3,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "ctol/model/control_transform.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/model/control_transform.hpp"
 
 using namespace ctol;
 using Catch::Matchers::Contains;

@@ -3,8 +3,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "ctol/model/dynamics.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/model/dynamics.hpp"
 #include "ctol/model/trim.hpp"
 
 using namespace ctol;

@@ -5,14 +5,14 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "ctol/control/tracking_controller.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/model/control_transform.hpp"
 #include "ctol/model/equation_slips.hpp"
-#include "ctol/foundation/errors.hpp"
 #include "ctol/model/normal_form.hpp"
 #include "ctol/model/plant.hpp"
 #include "ctol/simulation/simulation.hpp"
-#include "ctol/inversion/stable_inversion.hpp"
-#include "ctol/control/tracking_controller.hpp"
 
 using namespace ctol;
 

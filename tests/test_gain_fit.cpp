@@ -1,8 +1,8 @@
 // The pitch row implied by the printed gains (docs/reconstruction.md, Calibration targets).
 #include <catch2/catch.hpp>
 
-#include "ctol/foundation/errors.hpp"
 #include "ctol/control/gain_fit.hpp"
+#include "ctol/foundation/errors.hpp"
 
 using namespace ctol;
 

@@ -8,15 +8,15 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/controllers/controller_registry.hpp"
-#include "ctol/foundation/errors.hpp"
 #include "ctol/control/integral_tracking_controller.hpp"
+#include "ctol/controllers/controller_registry.hpp"
 #include "ctol/controllers/methods.hpp"
+#include "ctol/foundation/errors.hpp"
 #include "ctol/model/normal_form.hpp"
 #include "ctol/model/perturbation.hpp"
+#include "ctol/model/trim.hpp"
 #include "ctol/scenario/scenario.hpp"
 #include "ctol/simulation/simulation.hpp"
-#include "ctol/model/trim.hpp"
 #include "ctol/studies/turbulence_study.hpp"
 #include "program_runs.hpp"
 #include "temporary_folder.hpp"

@@ -4,11 +4,11 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "ctol/control/tracking_controller.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/model/plant.hpp"
 #include "ctol/simulation/simulation.hpp"
-#include "ctol/inversion/stable_inversion.hpp"
-#include "ctol/control/tracking_controller.hpp"
 
 using namespace ctol;
 

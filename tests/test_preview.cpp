@@ -11,15 +11,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ctol/model/aircraft.hpp"
-#include "ctol/inversion/collocation_inversion.hpp"
-#include "ctol/reference/commands.hpp"
 #include "ctol/controllers/controller_registry.hpp"
-#include "ctol/studies/envelope_study.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/foundation/parameters.hpp"
+#include "ctol/inversion/collocation_inversion.hpp"
 #include "ctol/inversion/preview_inversion.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/model/aircraft.hpp"
+#include "ctol/reference/commands.hpp"
+#include "ctol/studies/envelope_study.hpp"
 
 using namespace ctol;
 using nlohmann::json;

@@ -5,10 +5,10 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/reference/command_registry.hpp"
 #include "ctol/controllers/controller_registry.hpp"
-#include "ctol/simulation/integrator_registry.hpp"
 #include "ctol/controllers/methods.hpp"
+#include "ctol/reference/command_registry.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
 #include "ctol/simulation/simulation.hpp"
 
 using namespace ctol;

@@ -19,10 +19,10 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/model/aircraft.hpp"
-#include "ctol/studies/envelope_study.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/model/aircraft.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/studies/envelope_study.hpp"
 #include "ctol/studies/robustness_study.hpp"
 #include "ctol/sweep/sweep.hpp"
 #include "program_runs.hpp"

@@ -9,9 +9,9 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
-#include "ctol/model/aircraft.hpp"
-#include "ctol/foundation/errors.hpp"
 #include "ctol/analysis/robust_stability.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/model/aircraft.hpp"
 
 using namespace ctol;
 using Catch::Matchers::Contains;

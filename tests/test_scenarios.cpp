@@ -13,9 +13,9 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/scenario/scenario.hpp"
 #include "ctol/control/tracking_controller.hpp"
 #include "ctol/model/trim.hpp"
+#include "ctol/scenario/scenario.hpp"
 #include "program_runs.hpp"
 #include "temporary_folder.hpp"
 

@@ -5,10 +5,10 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/foundation/errors.hpp"
-#include "ctol/simulation/simulation.hpp"
-#include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/control/tracking_controller.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/simulation/simulation.hpp"
 
 using namespace ctol;
 using Catch::Matchers::Contains;

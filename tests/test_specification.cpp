@@ -6,12 +6,12 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/model/control_transform.hpp"
-#include "ctol/foundation/errors.hpp"
 #include "ctol/analysis/flight_quantities.hpp"
 #include "ctol/analysis/specification.hpp"
-#include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/control/tracking_controller.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/model/control_transform.hpp"
 #include "ctol/model/trim.hpp"
 
 using namespace ctol;

@@ -14,11 +14,11 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/studies/envelope_study.hpp"
-#include "ctol/foundation/errors.hpp"
 #include "ctol/controllers/methods.hpp"
+#include "ctol/foundation/errors.hpp"
 #include "ctol/model/perturbation.hpp"
 #include "ctol/results/provenance.hpp"
+#include "ctol/studies/envelope_study.hpp"
 #include "ctol/studies/robustness_study.hpp"
 #include "ctol/sweep/sweep.hpp"
 

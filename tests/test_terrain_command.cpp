@@ -9,13 +9,13 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/foundation/errors.hpp"
 #include "ctol/analysis/flight_quantities.hpp"
 #include "ctol/analysis/specification.hpp"
-#include "ctol/inversion/stable_inversion.hpp"
-#include "ctol/reference/terrain_command.hpp"
 #include "ctol/control/tracking_controller.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/model/trim.hpp"
+#include "ctol/reference/terrain_command.hpp"
 #include "temporary_folder.hpp"
 
 using namespace ctol;

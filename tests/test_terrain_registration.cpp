@@ -4,8 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/reference/command_registry.hpp"
-#include "ctol/scenario/scenario.hpp"
 #include "ctol/reference/terrain_command.hpp"
+#include "ctol/scenario/scenario.hpp"
 
 using namespace ctol;
 using nlohmann::json;

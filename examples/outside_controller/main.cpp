@@ -16,8 +16,8 @@
 
 #include <ctol/linalg/care.hpp>
 #include <ctol/model/dynamics.hpp>
-#include <ctol/scoreboard/scoreboard.hpp>
 #include <ctol/model/trim.hpp>
+#include <ctol/scoreboard/scoreboard.hpp>
 
 namespace {
 

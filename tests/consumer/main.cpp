@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <memory>
 
-#include "ctol/model/plant.hpp"
-#include "ctol/simulation/simulation.hpp"
 #include "ctol/control/tracking_controller.hpp"
+#include "ctol/model/plant.hpp"
 #include "ctol/model/trim.hpp"
+#include "ctol/simulation/simulation.hpp"
 
 int main() {
   const ctol::Plant plant(ctol::dc8_default());

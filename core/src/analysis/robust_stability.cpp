@@ -16,9 +16,9 @@
 #include <Eigen/SVD>
 #include <nlohmann/json.hpp>
 
+#include "ctol/foundation/errors.hpp"
 #include "ctol/linalg/care.hpp"
 #include "ctol/linalg/eigenvalues.hpp"
-#include "ctol/foundation/errors.hpp"
 
 namespace ctol {
 namespace {

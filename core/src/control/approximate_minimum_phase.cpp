@@ -7,8 +7,8 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
-#include "ctol/linalg/dual.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/linalg/dual.hpp"
 
 namespace ctol {
 namespace {

@@ -5,8 +5,8 @@
 #include <fmt/format.h>
 #include <Eigen/Cholesky>
 
-#include "ctol/linalg/care.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/linalg/care.hpp"
 
 namespace ctol {
 

@@ -4,8 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ctol/inversion/collocation_inversion.hpp"
 #include "ctol/controllers/controller_registry.hpp"
+#include "ctol/inversion/collocation_inversion.hpp"
 
 namespace ctol {
 namespace {

@@ -3,8 +3,8 @@
 // (integral_tracking_controller.hpp), and conditional integration as anti-windup.
 #include <nlohmann/json.hpp>
 
-#include "ctol/controllers/controller_registry.hpp"
 #include "ctol/control/integral_tracking_controller.hpp"
+#include "ctol/controllers/controller_registry.hpp"
 #include "ctol/model/normal_form.hpp"
 
 namespace ctol {

@@ -14,8 +14,8 @@
 #include <emmintrin.h>
 #endif
 
-#include "ctol/model/control_transform.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/model/control_transform.hpp"
 #include "ctol/model/normal_form.hpp"
 #include "picard_on_grid.hpp"
 #include "scratch_buffers.hpp"

@@ -12,8 +12,8 @@
 #include <Eigen/Cholesky>
 
 #include "care_internal.hpp"
-#include "ctol/linalg/eigenvalues.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/linalg/eigenvalues.hpp"
 
 namespace ctol::care_detail {
 

@@ -1,6 +1,6 @@
-// The one instantiation of Eigen::EigenSolver for 4x4 matrices in the suite (ctol/linalg/eigenvalues.hpp
-// says why); the dynamic size has its own unit, eigenvalues_dynamic.cpp, so that neither needs
-// the memory of both.
+// The one instantiation of Eigen::EigenSolver for 4x4 matrices in the suite
+// (ctol/linalg/eigenvalues.hpp says why); the dynamic size has its own unit,
+// eigenvalues_dynamic.cpp, so that neither needs the memory of both.
 #include "ctol/linalg/eigenvalues.hpp"
 
 #include <Eigen/Eigenvalues>

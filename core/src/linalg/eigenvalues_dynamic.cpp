@@ -1,5 +1,5 @@
-// The one instantiation of Eigen::EigenSolver for dynamic sizes in the suite (ctol/linalg/eigenvalues.hpp
-// says why); the 4x4 one is in eigenvalues.cpp.
+// The one instantiation of Eigen::EigenSolver for dynamic sizes in the suite
+// (ctol/linalg/eigenvalues.hpp says why); the 4x4 one is in eigenvalues.cpp.
 #include <Eigen/Eigenvalues>
 
 #include "ctol/linalg/eigenvalues.hpp"

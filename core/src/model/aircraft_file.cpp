@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "aircraft_fields.hpp"
-#include "ctol/model/aircraft.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/model/aircraft.hpp"
 #include "ctol/results/results_io.hpp"
 
 namespace ctol {

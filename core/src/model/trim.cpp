@@ -4,8 +4,8 @@
 
 #include <fmt/format.h>
 
-#include "ctol/model/control_transform.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/model/control_transform.hpp"
 
 namespace ctol {
 

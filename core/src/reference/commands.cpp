@@ -6,8 +6,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/reference/command_registry.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/reference/command_registry.hpp"
 
 namespace ctol {
 

@@ -10,14 +10,14 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/reference/command_registry.hpp"
-#include "ctol/simulation/integrator_registry.hpp"
+#include "ctol/control/tracking_controller.hpp"
 #include "ctol/controllers/methods.hpp"
 #include "ctol/foundation/parameters.hpp"
-#include "ctol/results/results_io.hpp"
-#include "ctol/control/tracking_controller.hpp"
 #include "ctol/model/trim.hpp"
 #include "ctol/model/turbulence.hpp"
+#include "ctol/reference/command_registry.hpp"
+#include "ctol/results/results_io.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
 
 namespace ctol {
 namespace {

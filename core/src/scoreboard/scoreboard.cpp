@@ -15,12 +15,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/foundation/errors.hpp"
 #include "ctol/analysis/flight_quantities.hpp"
 #include "ctol/controllers/methods.hpp"
+#include "ctol/foundation/errors.hpp"
 #include "ctol/foundation/parameters.hpp"
-#include "ctol/scenario/scenario.hpp"
 #include "ctol/reference/terrain_command.hpp"
+#include "ctol/scenario/scenario.hpp"
 
 namespace ctol {
 namespace {

@@ -10,7 +10,8 @@
 // files, here as the nearest doubles). Step control: safety factor 0.9 and step ratio 1/3 .. 6 as
 // in dop853.f, proportional-integral as in Hairer's dopri5.f (beta 0.04), for a 6th-order estimate.
 // Outputs inside a step come from the interpolant OdeOptions::interpolant names: the pair's own,
-// a free one from the step's stages, or a two-step quintic Hermite (ctol/simulation/ode_integrator.hpp).
+// a free one from the step's stages, or a two-step quintic Hermite
+// (ctol/simulation/ode_integrator.hpp).
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>

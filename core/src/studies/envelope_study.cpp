@@ -9,11 +9,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/inversion/collocation_inversion.hpp"
-#include "ctol/foundation/errors.hpp"
-#include "ctol/simulation/integrator_registry.hpp"
 #include "ctol/controllers/methods.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/inversion/collocation_inversion.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
 #include "study_common.hpp"
 
 namespace ctol {

@@ -10,11 +10,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ctol/control/tracking_controller.hpp"
 #include "ctol/controllers/controller_registry.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/inversion/preview_inversion.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
-#include "ctol/control/tracking_controller.hpp"
 #include "study_common.hpp"
 
 namespace ctol {

@@ -9,10 +9,10 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/controllers/controller_registry.hpp"
-#include "ctol/foundation/errors.hpp"
-#include "ctol/simulation/integrator_registry.hpp"
 #include "ctol/controllers/methods.hpp"
+#include "ctol/foundation/errors.hpp"
 #include "ctol/model/trim.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
 #include "study_common.hpp"
 
 namespace ctol {

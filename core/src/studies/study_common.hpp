@@ -11,8 +11,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/model/actuators.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/model/actuators.hpp"
 #include "ctol/sweep/sweep.hpp"
 
 namespace ctol::study {

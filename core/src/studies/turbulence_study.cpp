@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/controllers/controller_registry.hpp"
+#include "ctol/controllers/methods.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/simulation/integrator_registry.hpp"
-#include "ctol/controllers/methods.hpp"
 #include "ctol/studies/robustness_study.hpp"
 #include "study_common.hpp"
 

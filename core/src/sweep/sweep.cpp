@@ -25,9 +25,9 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/foundation/errors.hpp"
-#include "ctol/simulation/integrator_registry.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/simulation/integrator_registry.hpp"
 #include "sweep_engine.hpp"
 
 namespace ctol {

@@ -53,9 +53,9 @@
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
 
-#include "ctol/reference/commands.hpp"
-#include "ctol/model/normal_form.hpp"
 #include "ctol/control/tracking_controller.hpp"
+#include "ctol/model/normal_form.hpp"
+#include "ctol/reference/commands.hpp"
 
 namespace ctol {
 

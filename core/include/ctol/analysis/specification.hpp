@@ -12,9 +12,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "ctol/reference/commands.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/model/plant.hpp"
+#include "ctol/reference/commands.hpp"
 #include "ctol/simulation/simulation.hpp"
 
 namespace ctol {

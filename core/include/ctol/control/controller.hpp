@@ -11,8 +11,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "ctol/reference/commands.hpp"
 #include "ctol/model/control_transform.hpp"
+#include "ctol/reference/commands.hpp"
 
 namespace ctol {
 

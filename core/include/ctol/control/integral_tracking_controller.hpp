@@ -19,8 +19,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "ctol/model/actuators.hpp"
 #include "ctol/control/tracking_controller.hpp"
+#include "ctol/model/actuators.hpp"
 
 namespace ctol {
 

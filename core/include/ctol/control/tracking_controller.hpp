@@ -8,11 +8,11 @@
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
 
-#include "ctol/linalg/care.hpp"
-#include "ctol/reference/commands.hpp"
-#include "ctol/model/control_transform.hpp"
 #include "ctol/control/controller.hpp"
+#include "ctol/linalg/care.hpp"
+#include "ctol/model/control_transform.hpp"
 #include "ctol/model/normal_form.hpp"
+#include "ctol/reference/commands.hpp"
 
 namespace ctol {
 

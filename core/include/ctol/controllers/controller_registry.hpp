@@ -15,11 +15,11 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "ctol/model/actuators.hpp"
 #include "ctol/control/controller.hpp"
+#include "ctol/control/tracking_controller.hpp"
 #include "ctol/foundation/registry.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
-#include "ctol/control/tracking_controller.hpp"
+#include "ctol/model/actuators.hpp"
 #include "ctol/model/trim.hpp"
 
 namespace ctol {

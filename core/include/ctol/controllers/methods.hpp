@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "ctol/control/controller.hpp"
-#include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/control/tracking_controller.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 
 namespace ctol {
 

@@ -11,8 +11,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/control/tracking_controller.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
 
 namespace ctol {
 

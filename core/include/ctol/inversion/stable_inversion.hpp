@@ -10,8 +10,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json_fwd.hpp>
 
-#include "ctol/reference/commands.hpp"
 #include "ctol/control/tracking_controller.hpp"
+#include "ctol/reference/commands.hpp"
 
 namespace ctol {
 

@@ -15,9 +15,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "ctol/reference/commands.hpp"
 #include "ctol/foundation/parameters.hpp"
 #include "ctol/foundation/registry.hpp"
+#include "ctol/reference/commands.hpp"
 
 namespace ctol {
 

@@ -12,13 +12,13 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "ctol/model/aircraft.hpp"
-#include "ctol/reference/commands.hpp"
 #include "ctol/foundation/errors.hpp"
-#include "ctol/model/plant.hpp"
-#include "ctol/simulation/simulation.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/model/aircraft.hpp"
+#include "ctol/model/plant.hpp"
 #include "ctol/model/turbulence.hpp"
+#include "ctol/reference/commands.hpp"
+#include "ctol/simulation/simulation.hpp"
 
 namespace ctol {
 

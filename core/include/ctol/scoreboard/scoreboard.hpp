@@ -22,8 +22,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "ctol/controllers/controller_registry.hpp"
 #include "ctol/analysis/specification.hpp"
+#include "ctol/controllers/controller_registry.hpp"
 
 namespace ctol {
 

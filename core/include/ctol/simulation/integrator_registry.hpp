@@ -8,8 +8,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "ctol/simulation/ode_integrator.hpp"
 #include "ctol/foundation/registry.hpp"
+#include "ctol/simulation/ode_integrator.hpp"
 
 namespace ctol {
 

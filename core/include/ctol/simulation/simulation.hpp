@@ -11,9 +11,9 @@
 
 #include "ctol/control/controller.hpp"
 #include "ctol/foundation/errors.hpp"
-#include "ctol/simulation/ode_integrator.hpp"
 #include "ctol/model/plant.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/simulation/ode_integrator.hpp"
 
 namespace ctol {
 

@@ -14,8 +14,8 @@
 #include "ctol/model/actuators.hpp"
 #include "ctol/model/aircraft.hpp"
 #include "ctol/model/plant.hpp"
-#include "ctol/sweep/sweep.hpp"
 #include "ctol/model/trim.hpp"
+#include "ctol/sweep/sweep.hpp"
 
 namespace ctol {
 

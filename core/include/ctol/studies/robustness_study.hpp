@@ -10,11 +10,11 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "ctol/control/controller.hpp"
 #include "ctol/model/actuators.hpp"
 #include "ctol/model/aircraft.hpp"
-#include "ctol/reference/commands.hpp"
-#include "ctol/control/controller.hpp"
 #include "ctol/model/perturbation.hpp"
+#include "ctol/reference/commands.hpp"
 #include "ctol/sweep/sweep.hpp"
 
 namespace ctol {

@@ -13,13 +13,13 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "ctol/control/controller.hpp"
 #include "ctol/model/actuators.hpp"
 #include "ctol/model/aircraft.hpp"
-#include "ctol/reference/commands.hpp"
-#include "ctol/control/controller.hpp"
-#include "ctol/sweep/sweep.hpp"
 #include "ctol/model/trim.hpp"
 #include "ctol/model/turbulence.hpp"
+#include "ctol/reference/commands.hpp"
+#include "ctol/sweep/sweep.hpp"
 
 namespace ctol {
 
