@@ -2,8 +2,9 @@
 """No layer of the core includes a higher one (docs/architecture.md).
 
 A file's layer is its folder: core/src/LAYER/* and core/include/ctol/LAYER/*.hpp. The umbrella
-header core/include/ctol/ctol.hpp belongs to no layer (it includes them all), and every other
-header must sit in a layer's folder. Exit 1, naming each offending include or file.
+header core/include/ctol/ctol.hpp belongs to no layer and includes every public header but the
+MPI engine's; every other header sits in a layer's folder. Exit 1, naming each offending include
+or file.
 Usage: check-layers.py [REPOSITORY] (default: the repository this script is in).
 """
 import pathlib
@@ -14,6 +15,7 @@ import sys
 LAYERS = ["foundation", "results", "linalg", "model", "reference", "control", "inversion",
           "controllers", "simulation", "analysis", "scenario", "sweep", "studies", "scoreboard"]
 UMBRELLA = "ctol.hpp"
+NOT_IN_UMBRELLA = {"sweep/sweep_mpi.hpp"}  # needs MPI; built for the suite, not installed
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]ctol/([A-Za-z0-9_]+)/[A-Za-z0-9_]+\.hpp[>"]', re.M)
 
 
@@ -27,6 +29,19 @@ def layer_files(root: pathlib.Path):
         if path.is_file() and path.name != UMBRELLA:
             stray.append(path)
     return files, stray
+
+
+def umbrella_problems(root: pathlib.Path):
+    """The umbrella header's missing and stale includes."""
+    folder = root / "include" / "ctol"
+    headers = {str(h.relative_to(folder)) for h in folder.glob("*/*.hpp")} - NOT_IN_UMBRELLA
+    umbrella = folder / UMBRELLA
+    text = umbrella.read_text() if umbrella.exists() else ""
+    included = set(re.findall(r'^\s*#\s*include\s*[<"]ctol/([A-Za-z0-9_]+/[A-Za-z0-9_]+\.hpp)[>"]', text,
+                              re.M))
+    return ([f"core/include/ctol/{UMBRELLA} does not include ctol/{h}" for h in sorted(headers - included)]
+            + [f"core/include/ctol/{UMBRELLA} includes ctol/{h}, which does not exist"
+               for h in sorted(included - headers)])
 
 
 def main() -> int:
@@ -46,6 +61,7 @@ def main() -> int:
             elif rank[target] > rank[layer]:
                 problems.append(f"{path.relative_to(root.parent)} ({layer}) includes a header of "
                                 f"{target}")
+    problems += umbrella_problems(root)
     for line in problems:
         print(line)
     print(f"check-layers: {len(files)} files, {len(problems)} problems with the layer order")

@@ -4,10 +4,8 @@
 #include <cstdio>
 #include <memory>
 
-#include "ctol/control/tracking_controller.hpp"
-#include "ctol/model/plant.hpp"
-#include "ctol/model/trim.hpp"
-#include "ctol/simulation/simulation.hpp"
+// The umbrella header: every installed header compiles in a program outside the suite.
+#include "ctol/ctol.hpp"
 
 int main() {
   const ctol::Plant plant(ctol::dc8_default());
