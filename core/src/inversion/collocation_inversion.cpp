@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <Eigen/Core>
 
+#include "ctol/foundation/enum_names.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "inversion_history.hpp"
 
@@ -299,29 +300,27 @@ BoundedSolution invert_collocation(const SaddleDynamics& F, const CollocationOpt
   return solution;
 }
 
+namespace {
+constexpr EnumNames<InversionMethod, 3> kInversionMethodNames{{
+    {InversionMethod::picard, "picard"},
+    {InversionMethod::collocation, "collocation"},
+    {InversionMethod::picard_then_collocation, "picard_then_collocation"},
+}};
+}  // namespace
+
 const char* to_string(InversionMethod method) {
-  switch (method) {
-    case InversionMethod::picard:
-      return "picard";
-    case InversionMethod::collocation:
-      return "collocation";
-    case InversionMethod::picard_then_collocation:
-      break;
-  }
-  return "picard_then_collocation";
+  return enum_name(kInversionMethodNames, method);
 }
 
 std::vector<std::string> inversion_method_names() {
-  return {"picard", "collocation", "picard_then_collocation"};
+  std::vector<std::string> names;
+  for (const InversionMethod m : enum_values(kInversionMethodNames))
+    names.emplace_back(to_string(m));
+  return names;
 }
 
 InversionMethod inversion_method_from_string(std::string_view name) {
-  for (const InversionMethod m : {InversionMethod::picard, InversionMethod::collocation,
-                                  InversionMethod::picard_then_collocation}) {
-    if (name == to_string(m)) return m;
-  }
-  throw InputError(fmt::format(
-      "unknown inversion method '{}' (picard, collocation, picard_then_collocation)", name));
+  return enum_from_name(kInversionMethodNames, name, "inversion method");
 }
 
 BoundedSolution invert_bounded(const SaddleDynamics& dynamics, InversionMethod method,

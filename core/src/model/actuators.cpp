@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ctol/foundation/enum_names.hpp"
 #include "ctol/foundation/errors.hpp"
 
 namespace ctol {
@@ -62,14 +63,19 @@ Actuators actuators_of(const AircraftData& aircraft, ActuatorMode mode, bool dyn
   return a;
 }
 
+namespace {
+constexpr EnumNames<ActuatorMode, 2> kModeNames{{
+    {ActuatorMode::ideal, "ideal"},
+    {ActuatorMode::limited, "limited"},
+}};
+}  // namespace
+
 ActuatorMode actuator_mode_from_string(std::string_view name) {
-  if (name == "ideal") return ActuatorMode::ideal;
-  if (name == "limited") return ActuatorMode::limited;
-  throw InputError(fmt::format("actuators: unknown mode '{}' (ideal or limited)", name));
+  return enum_from_name(kModeNames, name, "actuator mode");
 }
 
 const char* to_string(ActuatorMode mode) {
-  return mode == ActuatorMode::limited ? "limited" : "ideal";
+  return enum_name(kModeNames, mode);
 }
 
 nlohmann::json to_json(const ActuatorLimits& l) {

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ctol/foundation/enum_names.hpp"
 #include "ctol/foundation/errors.hpp"
 
 namespace ctol {
@@ -123,29 +124,21 @@ double chebyshev_value(const double* c, double x) {
   return x * b1 - b2 + c[0];
 }
 
+constexpr EnumNames<TurbulenceIntensity, 4> kIntensityNames{{
+    {TurbulenceIntensity::none, "none"},
+    {TurbulenceIntensity::light, "light"},
+    {TurbulenceIntensity::moderate, "moderate"},
+    {TurbulenceIntensity::severe, "severe"},
+}};
+
 }  // namespace
 
 TurbulenceIntensity turbulence_intensity_from_string(std::string_view name) {
-  for (const TurbulenceIntensity i : {TurbulenceIntensity::none, TurbulenceIntensity::light,
-                                      TurbulenceIntensity::moderate, TurbulenceIntensity::severe}) {
-    if (name == to_string(i)) return i;
-  }
-  throw InputError(
-      fmt::format("turbulence: unknown intensity '{}' (none, light, moderate or severe)", name));
+  return enum_from_name(kIntensityNames, name, "turbulence intensity");
 }
 
 const char* to_string(TurbulenceIntensity intensity) {
-  switch (intensity) {
-    case TurbulenceIntensity::none:
-      return "none";
-    case TurbulenceIntensity::light:
-      return "light";
-    case TurbulenceIntensity::moderate:
-      return "moderate";
-    case TurbulenceIntensity::severe:
-      break;
-  }
-  return "severe";
+  return enum_name(kIntensityNames, intensity);
 }
 
 double wind_at_20_ft_mps(TurbulenceIntensity intensity) {
