@@ -1,5 +1,6 @@
 // Closed-loop simulation: a plant (the true aircraft, eqs (6)-(8), and its actuators) under any
-// controller, integrated with CVODE together with the actuator and controller states.
+// controller, integrated together with the actuator and controller states by the integrator the
+// options name (any registered one: integrator_registry.hpp; CVODE's Adams method by default).
 #pragma once
 
 #include <limits>
@@ -80,7 +81,7 @@ struct SimulationResult {
 
 // Integrates the plant from `initial_state` (scaled) at options.start_s under `controller`, the
 // actuator states and the controller's own state alongside. Throws SimulationError saying when
-// and why (CVODE failure, non-finite state, transform error, divergence) unless
+// and why (the integrator's failure, non-finite state, transform error, divergence) unless
 // options.stop_at_failure; InputError for bad options.
 SimulationResult simulate_closed_loop(const Plant& plant, const Controller& controller,
                                       const State& initial_state,
