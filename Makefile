@@ -13,7 +13,7 @@ GENERATOR  ?= $(if $(shell command -v ninja 2>/dev/null),Ninja,Unix Makefiles)
 generator   = $(if $(wildcard $(1)/CMakeCache.txt),,-G "$(GENERATOR)")
 
 .PHONY: all deps configure build test test-sanitize figures check bench bench-peer clean \
-        model gains fig2 fig3 fig5 fig6 fig7 compare slips scoreboard format report
+        model gains fig2 fig3 fig5 fig6 fig7 compare slips scoreboard docs-tables format report
 
 all: build
 
@@ -67,25 +67,30 @@ fig7: build
 	$(BUILD)/fig6
 	$(GNUPLOT) paper_figures/fig7.gp
 
-# The method comparison (docs/method-comparison.md): data, figure, and the page's table.
+# The method comparison (docs/method-comparison.md): data, figure and table.
 compare: build
 	$(BUILD)/compare
 	$(GNUPLOT) paper_figures/compare.gp
-	@scripts/update-docs-table.sh docs/method-comparison.md compare $(RESULTS)/compare/table.md
 
 # Every scenario with every registered controller, judged by the scenario's specification
-# (docs/scoreboard.md): results.csv/.json, table.md, the figure, and the page's table.
+# (docs/scoreboard.md): results.csv/.json, table.md and the figure.
 scoreboard: build
 	$(BUILD)/scoreboard --scenario-folder scenarios --out $(RESULTS)/scoreboard
 	$(GNUPLOT) paper_figures/scoreboard.gp
-	@scripts/update-docs-table.sh docs/scoreboard.md scoreboard $(RESULTS)/scoreboard/table.md
 
 # The paper's printed equations on the controller side, the true plant (docs/printed-equations.md):
-# data, the figure of the Fig 6 errors nearest the paper, and the page's table.
+# data, the figure of the Fig 6 errors nearest the paper, and the table.
 slips: build
 	$(BUILD)/slips
 	$(GNUPLOT) paper_figures/slips.gp
-	@scripts/update-docs-table.sh docs/printed-equations.md slips $(RESULTS)/slips/table.md
+
+# The docs' copies of the generated tables (scripts/docs-tables.py): running a program writes its
+# table under build/results/ only; this target runs the programs and pastes their tables into the
+# pages. CTest's docs_tables checks that the pages hold what the programs write.
+DOCS_TABLES := $(shell scripts/docs-tables.py list | cut -d' ' -f1)
+
+docs-tables: $(DOCS_TABLES)
+	scripts/docs-tables.py refresh $(RESULTS) $(DOCS_TABLES)
 
 FIGURE_PROGRAMS := $(filter $(patsubst paper_figures/%.gp,%,$(wildcard paper_figures/fig*.gp)),fig2 fig5 fig6)
 
@@ -155,12 +160,11 @@ robustness: build
 	$(BUILD)/robustness
 	$(GNUPLOT) paper_figures/robustness.gp
 
-# How much preview the feedforward needs (docs/studies.md, Preview): data, figure, the page's table.
+# How much preview the feedforward needs (docs/studies.md, Preview): data, figure and table.
 .PHONY: preview
 preview: build
 	$(BUILD)/preview
 	$(GNUPLOT) paper_figures/preview.gp
-	@scripts/update-docs-table.sh docs/studies.md preview $(RESULTS)/preview/table.md
 
 turbulence: build
 	$(BUILD)/turbulence
