@@ -205,7 +205,7 @@ set(CTOL_TEST_UNITY_GROUPS
   "experiments aircraft approximate_minimum_phase calibration collocation_inversion commands control_transform"
   "scenarios dynamics equation_slips gain_fit integral_controller methods"
   "studies ode_verner plant preview provenance registries"
-  "reliability robust_stability scoreboard simulation specification trim"
+  "enum_names reliability robust_stability scoreboard simulation specification trim"
   "ode_integrator results_io stable_inversion sweep terrain_command terrain_registration turbulence")
 if(CTOL_TEST_UNITY_BUILD)
   set_target_properties(ctol_test_objects PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
@@ -232,6 +232,12 @@ add_test(NAME product_words.finds_a_line
 add_test(NAME core_layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check-layers.py)
 add_test(NAME core_layers.finds_an_include
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_layers_finds_an_include.sh)
+# docs/architecture.md names every layer and, in its row, every file of the layer's folders.
+add_test(NAME docs_architecture COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_architecture_page.py)
+# The docs' generated tables hold what their programs write, timing columns apart: the four
+# programs run in full into a folder of the test's own (scripts/docs-tables.py).
+add_test(NAME docs_tables COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_docs_tables.sh
+                                  ${PROJECT_BINARY_DIR})
 
 # The report page (docs/report.md): written from the results present, then opened in headless
 # Chromium (scripts/install-report-deps.sh); skipped with a message when no Chromium is installed.
