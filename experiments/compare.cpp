@@ -1,9 +1,9 @@
 // `make compare`: the comparison the paper only argues. Every registered method (by default the
 // four of the core: naive inversion, the approximate minimum-phase design with eps = 0, the
-// paper's feedback-only and its feedforward + feedback controllers) on two NOE manoeuvres, with
-// ideal and with limited actuators; a sweep of the eps = 0 design's gain. Writes metrics.json, one
-// error-curve CSV per manoeuvre and actuator mode, lambda_sweep.csv and table.md (the table of
-// docs/method-comparison.md).
+// paper's feedback-only and its feedforward + feedback controllers) on the NOE manoeuvres of
+// scenarios/compare/, with ideal and with limited actuators; a sweep of the eps = 0 design's gain.
+// Writes metrics.json, one error-curve CSV per manoeuvre and actuator mode, lambda_sweep.csv and
+// table.md (the table of docs/method-comparison.md).
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -17,10 +17,12 @@
 
 #include "ctol/analysis/robust_stability.hpp"
 #include "ctol/controllers/controller_registry.hpp"
-#include "ctol/controllers/methods.hpp"
+#include "ctol/controllers/feedforward_reference.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/scenario/design_context.hpp"
+#include "ctol/scenario/run.hpp"
 #include "ctol/simulation/simulation.hpp"
 #include "experiment_common.hpp"
 
@@ -36,11 +38,47 @@ struct Manoeuvre {
   NoeParameters parameters;
 };
 
-const std::vector<Manoeuvre>& manoeuvres() {
-  static const std::vector<Manoeuvre> list = {
-      {"noe_250m_120s", {.speed_mps = 130.0, .height_m = 250.0, .duration_s = 120.0}},
-      {"noe_500m_60s", {.speed_mps = 130.0, .height_m = 500.0, .duration_s = 60.0}}};
-  return list;
+// The built-in manoeuvres: the scenario files of scenarios/compare/, in the order of their names.
+std::vector<std::filesystem::path> manoeuvre_files() {
+  const std::filesystem::path folder = std::filesystem::path(CTOL_SOURCE_DIR) / "scenarios/compare";
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".json") {
+      files.push_back(entry.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// A built-in manoeuvre's file with the program's aircraft: --aircraft designs (and flies, without
+// --plant), --plant flies. Its actuators are the program's limits; compare flies both modes.
+ctol::Scenario manoeuvre_scenario(const std::filesystem::path& file,
+                                  const std::string& aircraft_file, const std::string& plant_file,
+                                  const ActuatorLimits& limits) {
+  json document = read_scenario_document(file);
+  if (!aircraft_file.empty()) {
+    document["design_aircraft"] = std::filesystem::absolute(aircraft_file).string();
+    document["flown_aircraft"] = document["design_aircraft"];
+  }
+  if (!plant_file.empty()) {
+    document["flown_aircraft"] = std::filesystem::absolute(plant_file).string();
+  }
+  // The limits are set below: a plant file needs no actuators section of its own.
+  document["actuators"] = {{"mode", "ideal"}};
+  ctol::Scenario scenario = scenario_from_json(document, file);
+  scenario.actuators = {ActuatorMode::limited, limits, false};
+  return scenario;
+}
+
+// A manoeuvre's name and NOE parameters (InputError for a command that is not a NOE).
+Manoeuvre manoeuvre_of(const ctol::Scenario& scenario) {
+  const auto* noe = dynamic_cast<const NoeManeuver*>(scenario.command.get());
+  if (!noe) {
+    throw InputError(fmt::format("compare: scenario file '{}': the command must be a noe",
+                                 scenario.file.string()));
+  }
+  return {scenario.name, noe->parameters()};
 }
 
 // The eps = 0 design, whose gain compare sweeps.
@@ -59,7 +97,7 @@ struct Settings {
 };
 
 // What one manoeuvre's runs share: the command, the start, and the feedforward (computed once).
-struct Scenario {
+struct ManoeuvreRuns {
   Manoeuvre manoeuvre;
   std::shared_ptr<const Command> command;
   std::shared_ptr<const BoundedPitchReference> feedforward;  // null when the inversion failed
@@ -72,9 +110,9 @@ struct Scenario {
   OdeOptions ode;
 };
 
-Scenario make_scenario(const ScaledModel& design, const ScaledModel& plant,
-                       const Manoeuvre& manoeuvre, const Settings& settings) {
-  Scenario s;
+ManoeuvreRuns make_runs(const ScaledModel& design, const ScaledModel& plant,
+                        const Manoeuvre& manoeuvre, const Settings& settings) {
+  ManoeuvreRuns s;
   s.manoeuvre = manoeuvre;
   s.command = std::make_shared<const NoeManeuver>(manoeuvre.parameters);
   const TrimPoint trim = trim_level_flight(plant, manoeuvre.parameters.speed_mps);
@@ -92,19 +130,23 @@ Scenario make_scenario(const ScaledModel& design, const ScaledModel& plant,
   return s;
 }
 
-// The method designed on `design` for the manoeuvre, with its default parameters (the eps = 0
-// design with its gain `lambda`). A method with a state of its own starts from the plant's trim
-// (u_x there, u_x' = 0); one that needs the feedforward shares the manoeuvre's.
-std::unique_ptr<Controller> controller_for(const std::string& method, const ScaledModel& design,
-                                           const Scenario& s, double lambda) {
+// What compare designs its controllers for: the scenario with ideal actuators. Each controller is
+// designed once and flown on the ideal and on the limited plant, so the limited column shows what
+// the limits do to the same controller.
+ctol::Scenario designed_for(ctol::Scenario scenario) {
+  scenario.actuators.mode = ActuatorMode::ideal;
+  return scenario;
+}
+
+// The method designed for `scenario` (designed_for) and the manoeuvre, with its default
+// parameters (the eps = 0 design with its gain `lambda`); one that needs the feedforward shares
+// the manoeuvre's.
+std::unique_ptr<Controller> controller_for(const std::string& method,
+                                           const ctol::Scenario& scenario, const ManoeuvreRuns& s,
+                                           double lambda) {
   if (method == kFeedforward && !s.feedforward) throw *s.inversion_error;
-  DesignContext context{.design_model = design,
-                        .command = s.command,
-                        .airspeed_mps = s.speed_mps,
-                        .start_trim = s.trim};
-  context.feedforward = s.feedforward;
   const json parameters = method == kSwept ? json{{"lambda", lambda}} : json::object();
-  return make_controller(method, context, parameters);
+  return registered_controller(method, parameters).make(design_context(scenario, s.feedforward));
 }
 
 // One run. A method that breaks down ends its run with the reason: that is its result, not an
@@ -115,7 +157,7 @@ struct CaseRun {
 };
 
 CaseRun run_case(const Plant& plant, const Controller& controller, const State& start,
-                 const Scenario& s) {
+                 const ManoeuvreRuns& s) {
   SimulationOptions options;
   options.duration_s = s.horizon_s;
   options.ode = s.ode;
@@ -128,13 +170,13 @@ CaseRun run_case(const Plant& plant, const Controller& controller, const State& 
 
 // The eps = 0 design's error against lambda on the ideal plant; `best` is the bounded lambda
 // with the smallest error (NaN when none stays bounded).
-json lambda_sweep(const Plant& ideal, const ScaledModel& design, const Scenario& s,
+json lambda_sweep(const Plant& ideal, const ctol::Scenario& designed, const ManoeuvreRuns& s,
                   const Settings& settings, double& best) {
   json sweep = json::array();
   double smallest = std::numeric_limits<double>::infinity();
   best = kNaN;
   for (const double lambda : settings.lambdas) {
-    const auto controller = controller_for(kSwept, design, s, lambda);
+    const auto controller = controller_for(kSwept, designed, s, lambda);
     const CaseRun run = run_case(ideal, *controller, s.start, s);
     const json entry = to_json(run.summary);
     sweep.push_back({{"lambda", lambda},
@@ -192,14 +234,18 @@ std::vector<double> output_grid(double horizon_s) {
   return t;
 }
 
+// The built-in manoeuvres' aircraft: the one designed on, and the plant flown with ideal and with
+// limited actuators.
 struct Plants {
+  AircraftData design_aircraft;
   Plant ideal, limited;
+  std::vector<ctol::Scenario> manoeuvres;  // the built-in ones, with these aircraft and limits
 };
 
 // Every method, and the paper's method from its exact start, on one manoeuvre and plant.
-void run_methods(const Plant& plant, const std::string& actuators, const ScaledModel& design,
-                 const Scenario& s, const Settings& settings, double best_lambda, json& document,
-                 std::vector<std::pair<std::string, CsvTable>>& tables) {
+void run_methods(const Plant& plant, const std::string& actuators, const ctol::Scenario& designed,
+                 const ManoeuvreRuns& s, const Settings& settings, double best_lambda,
+                 json& document, std::vector<std::pair<std::string, CsvTable>>& tables) {
   ErrorCurves curves;
   curves.set_times(output_grid(s.horizon_s));
   for (const std::string& name : settings.methods) {
@@ -209,7 +255,7 @@ void run_methods(const Plant& plant, const std::string& actuators, const ScaledM
       entry = {{"error", "no lambda of the sweep stays bounded"}};
     } else {
       try {
-        const auto controller = controller_for(name, design, s, sweepable ? best_lambda : 0.0);
+        const auto controller = controller_for(name, designed, s, sweepable ? best_lambda : 0.0);
         const CaseRun run = run_case(plant, *controller, s.start, s);
         entry = to_json(run.summary);
         curves.add(name, run.result);
@@ -223,7 +269,7 @@ void run_methods(const Plant& plant, const std::string& actuators, const ScaledM
   if (s.feedforward && settings.has(kFeedforward)) {
     // What the paper's method can do at best: from (0, 0, 0, eta_s(0)), result 1.
     const State exact = exact_initial_state(s.start, *s.feedforward);
-    const auto controller = controller_for(kFeedforward, design, s, 0.0);
+    const auto controller = controller_for(kFeedforward, designed, s, 0.0);
     const CaseRun run = run_case(plant, *controller, exact, s);
     document["methods"]["feedforward_feedback_exact_start"][s.manoeuvre.name][actuators] =
         to_json(run.summary);
@@ -284,12 +330,14 @@ std::string markdown_table(const json& document, const std::vector<std::string>&
 
 // Max |e_z| of the feedback-only run on the ideal design model (x on its command from trim, as
 // the theorem assumes) at NOE height `height_m`, 120 s.
-double feedback_only_max_ez(const ScaledModel& design, const FeedbackGains& gains,
+double feedback_only_max_ez(const AircraftData& aircraft, const FeedbackGains& gains,
                             NoeParameters noe) {
-  const auto command = std::make_shared<const NoeManeuver>(noe);
-  MethodSettings settings;
-  settings.gains = gains;
-  const auto controller = make_controller(Method::feedback_only, design, command, settings);
+  const ctol::Scenario scenario =
+      scenario_in_code("theorem", aircraft, "design aircraft",
+                       std::make_shared<const NoeManeuver>(noe), SimulationOptions{}.duration_s);
+  const auto controller =
+      registered_controller("feedback_only", to_json(gains)).make(design_context(scenario));
+  const ScaledModel design = design_model(scenario);
   const SimulationResult r = simulate_closed_loop(Plant(design), *controller,
                                                   trim_level_flight(design, noe.speed_mps).state);
   return tracking_metrics(r).max_abs_ez_m;
@@ -298,8 +346,9 @@ double feedback_only_max_ez(const ScaledModel& design, const FeedbackGains& gain
 // The paper's theorem (docs/theory.md) for one gain set, with its bound beside what a
 // run measures. At the largest admissible height the error is far below the integrator's
 // noise, so it is measured at 1 m and 1 mm, checked to be linear in H, and scaled.
-json theorem_entry(const ScaledModel& design, const FeedbackGains& gains, const Scenario& paper,
-                   double measured_max_error_m) {
+json theorem_entry(const AircraftData& aircraft, const FeedbackGains& gains,
+                   const ManoeuvreRuns& paper, double measured_max_error_m) {
+  const ScaledModel design = scale(aircraft);
   const double speed = paper.manoeuvre.parameters.speed_mps;
   const TheoremOptions options;
   const TheoremReport report =
@@ -315,9 +364,9 @@ json theorem_entry(const ScaledModel& design, const FeedbackGains& gains, const 
   if (search.height_m && search.report && search.report->ultimate_bound_m) {
     NoeParameters noe = paper.manoeuvre.parameters;
     noe.height_m = 1.0;
-    const double per_metre = feedback_only_max_ez(design, gains, noe);
+    const double per_metre = feedback_only_max_ez(aircraft, gains, noe);
     noe.height_m = 1e-3;
-    const double per_millimetre = feedback_only_max_ez(design, gains, noe) * 1e3;
+    const double per_millimetre = feedback_only_max_ez(aircraft, gains, noe) * 1e3;
     const double measured = per_metre * *search.height_m;
     height["ultimate_bound_m"] = *search.report->ultimate_bound_m;
     height["measured_max_abs_ez_m"] = measured;
@@ -406,17 +455,21 @@ CsvTable sweep_table(const json& document, const Settings& settings) {
 }
 
 // Every manoeuvre: the lambda sweep, then every method with ideal and with limited actuators.
-void run_manoeuvres(const Plants& plants, const ScaledModel& design, const Settings& settings,
-                    json& document, std::vector<std::pair<std::string, CsvTable>>& tables) {
+void run_manoeuvres(const Plants& plants, const Settings& settings, json& document,
+                    std::vector<std::pair<std::string, CsvTable>>& tables) {
   const bool sweep_wanted = settings.has(kSwept);
-  for (const Manoeuvre& manoeuvre : manoeuvres()) {
-    const Scenario s = make_scenario(design, plants.ideal.model(), manoeuvre, settings);
+  const ScaledModel design = scale(plants.design_aircraft);
+  for (const ctol::Scenario& scenario : plants.manoeuvres) {
+    const Manoeuvre manoeuvre = manoeuvre_of(scenario);
+    const ManoeuvreRuns s = make_runs(design, plants.ideal.model(), manoeuvre, settings);
+    const ctol::Scenario designed = designed_for(scenario);
     document["manoeuvres"][manoeuvre.name] = s.command->describe();
     double best_lambda = kNaN;
     document["sweeps"]["approximate_minimum_phase"][manoeuvre.name] =
-        sweep_wanted ? lambda_sweep(plants.ideal, design, s, settings, best_lambda) : json::array();
-    run_methods(plants.ideal, "ideal", design, s, settings, best_lambda, document, tables);
-    run_methods(plants.limited, "limited", design, s, settings, best_lambda, document, tables);
+        sweep_wanted ? lambda_sweep(plants.ideal, designed, s, settings, best_lambda)
+                     : json::array();
+    run_methods(plants.ideal, "ideal", designed, s, settings, best_lambda, document, tables);
+    run_methods(plants.limited, "limited", designed, s, settings, best_lambda, document, tables);
   }
 }
 
@@ -430,7 +483,7 @@ void run_scenario_files(const std::vector<std::filesystem::path>& files, const S
   for (const ctol::Scenario& file : scenarios) {
     const ScaledModel design = design_model(file);
     const Plant plant = flown_plant(file);
-    Scenario s;
+    ManoeuvreRuns s;
     s.manoeuvre.name = file.name;
     s.command = file.command;
     s.speed_mps = design_airspeed_mps(file);
@@ -447,10 +500,10 @@ void run_scenario_files(const std::vector<std::filesystem::path>& files, const S
     document["manoeuvres"][file.name] = to_json(file);
     double best_lambda = kNaN;
     document["sweeps"][kSwept][file.name] =
-        settings.has(kSwept) ? lambda_sweep(plant, design, s, settings, best_lambda)
+        settings.has(kSwept) ? lambda_sweep(plant, designed_for(file), s, settings, best_lambda)
                              : json::array();
-    run_methods(plant, to_string(file.actuators.mode), design, s, settings, best_lambda, document,
-                tables);
+    run_methods(plant, to_string(file.actuators.mode), designed_for(file), s, settings, best_lambda,
+                document, tables);
     if (plant.gusts()) {  // the scenario's turbulence, beside its error curves
       SimulationOptions grid;
       grid.duration_s = s.horizon_s;
@@ -462,11 +515,13 @@ void run_scenario_files(const std::vector<std::filesystem::path>& files, const S
 
 // The theorem for the printed gains and for the suite's LQR gains, on the paper's manoeuvre,
 // beside what the feedback-only run measured (run only when that method is).
-void theorem_section(const ScaledModel& design, const Plants& plants, const Settings& settings,
-                     json& document) {
+void theorem_section(const Plants& plants, const Settings& settings, json& document) {
+  const AircraftData& aircraft = plants.design_aircraft;
+  const ScaledModel design = scale(aircraft);
   Settings full = settings;
   full.smoke = false;
-  const Scenario paper = make_scenario(design, plants.ideal.model(), manoeuvres()[0], full);
+  const ManoeuvreRuns paper =
+      make_runs(design, plants.ideal.model(), manoeuvre_of(plants.manoeuvres.front()), full);
   const json& measured = document["methods"]["feedback_only"][paper.manoeuvre.name]["ideal"];
   FeedbackGains lqr = printed_gains_feedback_only();
   lqr.k = lqr_k(nominal_system(design, paper.manoeuvre.parameters.speed_mps));
@@ -474,7 +529,7 @@ void theorem_section(const ScaledModel& design, const Plants& plants, const Sett
        {std::pair{"printed", printed_gains_feedback_only()}, std::pair{"lqr", lqr}}) {
     fmt::print(stderr, "  theorem: {} gains\n", name);
     document["theorem"][name] =
-        theorem_entry(design, gains, paper, measured.value("max_total_error_m", kNaN));
+        theorem_entry(aircraft, gains, paper, measured.value("max_total_error_m", kNaN));
   }
 }
 
@@ -547,7 +602,7 @@ std::vector<std::string> run_names(const std::vector<std::filesystem::path>& sce
   std::vector<std::string> names;
   for (const auto& file : scenario_files) names.push_back(file.stem().string());
   if (names.empty()) {
-    for (const Manoeuvre& m : manoeuvres()) names.push_back(m.name);
+    for (const auto& file : manoeuvre_files()) names.push_back(file.stem().string());
     return names;
   }
   std::vector<std::string> sorted = names;
@@ -619,8 +674,15 @@ int main(int argc, char** argv) {
         plant_file.empty() ? aircraft : read_aircraft_file(plant_file);
     const ActuatorLimits limits = plant_limits(app, limit_options, plant_aircraft);
     const ScaledModel design = scale(aircraft);
-    const Plants plants{Plant(plant_aircraft, {ActuatorMode::ideal, limits, false}),
-                        Plant(plant_aircraft, {ActuatorMode::limited, limits, false})};
+    std::vector<ctol::Scenario> manoeuvres;
+    if (scenario_files.empty()) {
+      for (const auto& file : manoeuvre_files()) {
+        manoeuvres.push_back(manoeuvre_scenario(file, options.aircraft_file, plant_file, limits));
+      }
+    }
+    const Plants plants{aircraft, Plant(plant_aircraft, {ActuatorMode::ideal, limits, false}),
+                        Plant(plant_aircraft, {ActuatorMode::limited, limits, false}),
+                        std::move(manoeuvres)};
     json document;
     document["actuators"] = {
         {"thrust_to_weight_max", limits.thrust_to_weight_max},
@@ -630,7 +692,7 @@ int main(int argc, char** argv) {
     document["plant_model"] = to_json(plants.ideal.model());
     std::vector<std::pair<std::string, CsvTable>> tables;
     if (scenario_files.empty()) {
-      run_manoeuvres(plants, design, settings, document, tables);
+      run_manoeuvres(plants, settings, document, tables);
     } else {
       document.erase("actuators");  // each scenario's own, under "manoeuvres"
       document.erase("design_model");
@@ -638,7 +700,7 @@ int main(int argc, char** argv) {
       run_scenario_files(scenario_files, settings, app.count("--integrator") > 0, document, tables);
     }
     if (!options.smoke && settings.has("feedback_only") && scenario_files.empty()) {
-      theorem_section(design, plants, settings, document);
+      theorem_section(plants, settings, document);
     }
     std::string table = markdown_table(document, settings.run_names);
     if (document.contains("theorem")) table += "\n" + theorem_table(document["theorem"]);
@@ -651,7 +713,7 @@ int main(int argc, char** argv) {
     folder.commit();
     if (scenario_files.empty()) {
       fmt::print("compare: {} methods x {} manoeuvres x (ideal, limited)\n{}",
-                 settings.methods.size(), manoeuvres().size(), table);
+                 settings.methods.size(), plants.manoeuvres.size(), table);
     } else {
       fmt::print("compare: {} methods x {} scenarios\n{}", settings.methods.size(),
                  scenario_files.size(), table);

@@ -3,7 +3,7 @@
 #include <filesystem>
 
 #include "bindings.hpp"
-#include "ctol/controllers/methods.hpp"
+#include "ctol/controllers/feedforward_reference.hpp"
 #include "ctol/reference/command_registry.hpp"
 
 namespace ctol::python {

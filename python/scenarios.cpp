@@ -4,7 +4,7 @@
 
 #include "bindings.hpp"
 #include "ctol/controllers/controller_registry.hpp"
-#include "ctol/controllers/methods.hpp"
+#include "ctol/controllers/feedforward_reference.hpp"
 #include "ctol/reference/command_registry.hpp"
 #include "ctol/scenario/scenario.hpp"
 #include "ctol/simulation/integrator_registry.hpp"

@@ -10,7 +10,7 @@
 
 #include "ctol/control/integral_tracking_controller.hpp"
 #include "ctol/controllers/controller_registry.hpp"
-#include "ctol/controllers/methods.hpp"
+#include "ctol/controllers/feedforward_reference.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/model/normal_form.hpp"
 #include "ctol/model/perturbation.hpp"

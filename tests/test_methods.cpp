@@ -4,19 +4,25 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/controllers/methods.hpp"
+#include "ctol/controllers/controller_registry.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/simulation/simulation.hpp"
 
 using namespace ctol;
+using nlohmann::json;
 
 namespace {
 
-RunSummary run(Method method, const NoeParameters& noe, const MethodSettings& settings = {}) {
+// The registered controller `method` with `parameters`, designed on the DC-8 for `noe`, flown from
+// the trim.
+RunSummary run(const std::string& method, const NoeParameters& noe,
+               const json& parameters = json::object()) {
   const AircraftData aircraft = dc8_default();
   const Plant plant(aircraft);
   const auto command = std::make_shared<const NoeManeuver>(noe);
-  const auto controller = make_controller(method, plant.model(), command, settings);
+  const auto controller = make_controller(
+      method, {.design_model = plant.model(), .command = command, .airspeed_mps = noe.speed_mps},
+      parameters);
   SimulationOptions options;
   options.duration_s = noe.duration_s;
   options.stop_at_failure = true;
@@ -30,17 +36,10 @@ const NoeParameters kHarder{.speed_mps = 130.0, .height_m = 500.0, .duration_s =
 
 }  // namespace
 
-TEST_CASE("methods: names are known, unknown ones refused with the list", "[methods]") {
-  for (const Method m : all_methods()) CHECK(method_from_string(to_string(m)) == m);
-  CHECK_THROWS_WITH(method_from_string("dynamic_inversion"),
-                    Catch::Contains("unknown method 'dynamic_inversion'") &&
-                        Catch::Contains("feedforward_feedback"));
-}
-
 TEST_CASE("methods: naive inversion tracks the outputs while its pitch diverges", "[methods]") {
   // Refs 1-2: the transform with PD on x and z leaves the zero dynamics, an unstable saddle.
   for (const NoeParameters& noe : {kPaper, kHarder}) {
-    const RunSummary r = run(Method::naive_inversion, noe);
+    const RunSummary r = run("naive_inversion", noe);
     REQUIRE(r.failure.has_value());
     CHECK(r.failure->kind == SimulationFailure::diverged);
     CHECK_THAT(r.failure->message, Catch::Contains("pitch"));
@@ -51,8 +50,8 @@ TEST_CASE("methods: naive inversion tracks the outputs while its pitch diverges"
 
 TEST_CASE("methods: the paper's feedforward beats feedback only by more than 10x", "[methods]") {
   for (const NoeParameters& noe : {kPaper, kHarder}) {
-    const RunSummary feedback = run(Method::feedback_only, noe);
-    const RunSummary feedforward = run(Method::feedforward_feedback, noe);
+    const RunSummary feedback = run("feedback_only", noe);
+    const RunSummary feedforward = run("feedforward_feedback", noe);
     REQUIRE(!feedback.failure);
     REQUIRE(!feedforward.failure);
     INFO("H = " << noe.height_m << " m: feedback only " << feedback.tracking.max_total_error_m
@@ -65,12 +64,9 @@ TEST_CASE("methods: the eps = 0 design loses stability at high gain on the true 
           "[methods]") {
   // The neglected coupling eps u_m feeds back through the fast loop: bounded at lambda = 2,
   // diverging at 16 (refs 3, 5: the approximation holds for slow enough closed loops only).
-  MethodSettings settings;
-  settings.lambda = 2.0;
-  const RunSummary slow = run(Method::approximate_minimum_phase, kPaper, settings);
+  const RunSummary slow = run("approximate_minimum_phase", kPaper, {{"lambda", 2.0}});
   CHECK(!slow.failure);
   CHECK(slow.tracking.max_total_error_m < 1.0);
-  settings.lambda = 16.0;
-  const RunSummary fast = run(Method::approximate_minimum_phase, kPaper, settings);
+  const RunSummary fast = run("approximate_minimum_phase", kPaper, {{"lambda", 16.0}});
   CHECK(fast.failure.has_value());
 }

@@ -6,7 +6,6 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/controllers/controller_registry.hpp"
-#include "ctol/controllers/methods.hpp"
 #include "ctol/reference/command_registry.hpp"
 #include "ctol/simulation/integrator_registry.hpp"
 #include "ctol/simulation/simulation.hpp"
@@ -107,23 +106,24 @@ TEST_CASE("controllers by name: the built-in four and a program's own are regist
         std::vector<std::string>{"naive_inversion", "approximate_minimum_phase", "feedback_only",
                                  "feedforward_feedback"});
   CHECK(has(names, "test_registered_controller"));
-  for (const Method m : all_methods()) CHECK(has(names, to_string(m)));
   CHECK_THROWS_WITH(
       ControllerRegistry::instance().find("pid"),
       Catch::Contains("unknown controller 'pid'") && Catch::Contains("feedforward_feedback"));
 }
 
-TEST_CASE("controllers by name: a registered controller flies as the enum's does", "[registries]") {
+TEST_CASE("controllers by name: a program's controller flies as the built-in one it wraps",
+          "[registries]") {
   const Plant plant(dc8_default());
   const auto command = make_command("noe", {{"duration_s", 10.0}, {"height_m", 20.0}});
   DesignContext context{.design_model = plant.model(), .command = command};
   const auto by_name = make_controller("test_registered_controller", context, {{"scale", 2.0}});
-  const auto by_enum = make_controller(Method::feedback_only, plant.model(), command);
+  const auto built_in = make_controller("feedback_only", context, json::object());
   SimulationOptions options;
   options.duration_s = 10.0;
   const State start = trim_level_flight(plant.model(), 130.0).state;
   const TrackingMetrics a = tracking_metrics(simulate_closed_loop(plant, *by_name, start, options));
-  const TrackingMetrics b = tracking_metrics(simulate_closed_loop(plant, *by_enum, start, options));
+  const TrackingMetrics b =
+      tracking_metrics(simulate_closed_loop(plant, *built_in, start, options));
   CHECK(a.max_total_error_m == b.max_total_error_m);
   CHECK(a.max_total_error_m > 0.0);
   CHECK_THROWS_AS(make_controller("feedback_only", context, {{"k", {1, 2, 3}}}), ParameterError);

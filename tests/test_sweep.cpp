@@ -14,7 +14,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/controllers/methods.hpp"
+#include "ctol/controllers/controller_registry.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/model/perturbation.hpp"
 #include "ctol/results/provenance.hpp"
@@ -115,7 +115,10 @@ TEST_CASE("sweep: a case's class comes from its run, its design and its actuator
   SweepCase c{std::make_shared<const Plant>(aircraft), nullptr, trim.state, {}, trim.theta};
   c.options.duration_s = 20.0;
   SECTION("naive inversion leaves the saddle unstable: diverged") {
-    c.controller = [&] { return make_controller(Method::naive_inversion, model, noe); };
+    c.controller = [&] {
+      return make_controller("naive_inversion", {.design_model = model, .command = noe},
+                             json::object());
+    };
     const CaseOutcome o = run_case(c);
     CHECK(o.run_class == RunClass::diverged);
     CHECK_THAT(o.message, Catch::Contains("pitch"));
@@ -135,7 +138,10 @@ TEST_CASE("sweep: a case's class comes from its run, its design and its actuator
     const auto short_noe = std::make_shared<const NoeManeuver>(NoeParameters{
         .speed_mps = 130.0, .height_m = 50.0, .duration_s = 20.0, .speed_before_mps = 130.0});
     c.options.duration_s = 25.0;
-    c.controller = [&] { return make_controller(Method::feedforward_feedback, model, short_noe); };
+    c.controller = [&] {
+      return make_controller("feedforward_feedback", {.design_model = model, .command = short_noe},
+                             json::object());
+    };
     c.plant = std::make_shared<const Plant>(
         aircraft, Actuators{ActuatorMode::limited, dc8_actuator_limits()});
     const CaseOutcome o = run_case(c);
@@ -177,7 +183,10 @@ TEST_CASE("sweep: a limited run that no limit touches is the ideal one, bit for 
   c.options.duration_s = 25.0;
   SECTION("within the limits: the pair's limited outcome is what flying it gives") {
     const auto noe = std::make_shared<const NoeManeuver>();  // the paper's 250 m in 120 s
-    c.controller = [&] { return make_controller(Method::feedforward_feedback, model, noe); };
+    c.controller = [&] {
+      return make_controller("feedforward_feedback", {.design_model = model, .command = noe},
+                             json::object());
+    };
     c.options.duration_s = 125.0;
     const auto [on_ideal, on_limited] = run_ideal_and_limited(c, limited);
     REQUIRE(on_ideal.summary->within_limits.has_value());
@@ -192,7 +201,10 @@ TEST_CASE("sweep: a limited run that no limit touches is the ideal one, bit for 
     // 50 m in 20 s: the elevator goes past its travel at the jumps of z_c''.
     const auto noe = std::make_shared<const NoeManeuver>(NoeParameters{
         .speed_mps = 130.0, .height_m = 50.0, .duration_s = 20.0, .speed_before_mps = 130.0});
-    c.controller = [&] { return make_controller(Method::feedforward_feedback, model, noe); };
+    c.controller = [&] {
+      return make_controller("feedforward_feedback", {.design_model = model, .command = noe},
+                             json::object());
+    };
     const auto [on_ideal, on_limited] = run_ideal_and_limited(c, limited);
     REQUIRE(on_ideal.summary->within_limits == false);
     CHECK(on_ideal.run_class == RunClass::ok);
@@ -213,8 +225,10 @@ TEST_CASE("sweep: a limited run that no limit touches is the ideal one, bit for 
   }
   SECTION("other plants are refused") {
     c.controller = [&] {
-      return make_controller(Method::feedback_only, model,
-                             std::make_shared<const LevelFlight>(130.0));
+      return make_controller(
+          "feedback_only",
+          {.design_model = model, .command = std::make_shared<const LevelFlight>(130.0)},
+          json::object());
     };
     CHECK_THROWS_AS(run_ideal_and_limited(c, ideal), InputError);
     const auto lagging = std::make_shared<const Plant>(

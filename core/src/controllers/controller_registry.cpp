@@ -2,7 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ctol/controllers/methods.hpp"
+#include "ctol/controllers/feedforward_reference.hpp"
 
 namespace ctol {
 

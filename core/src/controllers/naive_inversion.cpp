@@ -3,10 +3,15 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/controllers/controller_registry.hpp"
-#include "ctol/controllers/methods.hpp"
 
 namespace ctol {
 namespace {
+
+FeedbackGains naive_inversion_gains() {
+  // (s + 2)(s + 4) on e_x (eps1 = 1, beta1 = 6, beta2 = 8, as the paper's Fig 6 x loop) and the
+  // same on e_z (v_z = z_c'' - 8 e_z - 6 e_z'), nothing on theta.
+  return {6.0, 8.0, 1.0, Eigen::Vector4d(8.0, 6.0, 0.0, 0.0)};
+}
 
 std::unique_ptr<Controller> make_naive_inversion(const DesignContext& c, const nlohmann::json& p) {
   return std::make_unique<TrackingController>(c.design_model, c.command, feedback_gains_from(p),

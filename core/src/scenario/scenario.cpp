@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/control/tracking_controller.hpp"
-#include "ctol/controllers/methods.hpp"
+#include "ctol/controllers/feedforward_reference.hpp"
 #include "ctol/foundation/parameters.hpp"
 #include "ctol/model/trim.hpp"
 #include "ctol/model/turbulence.hpp"
@@ -347,6 +347,28 @@ Scenario scenario_from_json(const json& document, const std::filesystem::path& f
   }
 }
 
+Scenario scenario_in_code(const std::string& name, const AircraftData& aircraft,
+                          const std::string& source, std::shared_ptr<const Command> command,
+                          double duration_s) {
+  Scenario s;
+  s.name = name;
+  s.design_aircraft_source = source;
+  s.flown_aircraft_source = source;
+  s.design_aircraft = aircraft;
+  s.flown_aircraft = aircraft;
+  s.command_type = "in_code";
+  s.command_parameters = std::make_shared<const json>(command->describe());
+  s.command = std::move(command);
+  s.duration_s = duration_s;
+  s.integrator = "cvode_adams";
+  const IntegratorType& integrator = IntegratorRegistry::instance().find(s.integrator);
+  s.integrator_parameters = std::make_shared<const json>(
+      checked_parameters(json::object(), integrator.parameters, "integrator.parameters"));
+  s.ode = integrator_options(s.integrator, json::object(), "integrator.parameters");
+  s.spec = std::make_shared<const json>(json::object());
+  return s;
+}
+
 json read_scenario_document(const std::filesystem::path& file) {
   constexpr std::size_t kMaxBytes = std::size_t{1} << 20;  // a scenario is about 1 kB
   std::string text;
@@ -378,6 +400,7 @@ json to_json(const Scenario& s) {
   if (s.disturbance.intensity != TurbulenceIntensity::none) {
     out["disturbance"] = to_json(s.disturbance);
   }
+  if (s.design_slips.any()) out["design_slips"] = to_json(s.design_slips);
   if (s.initial_state == InitialStateKind::given) {
     out["initial_state_SI"] =
         std::vector<double>(s.given_initial_state_si.data(), s.given_initial_state_si.data() + 6);
@@ -394,7 +417,9 @@ double start_airspeed_mps(const Scenario& s) {
 }
 
 ScaledModel design_model(const Scenario& s) {
-  return scale(s.design_aircraft);
+  ScaledModel model = scale(s.design_aircraft);
+  model.slips = s.design_slips;
+  return model;
 }
 
 Plant flown_plant(const Scenario& s) {

@@ -16,7 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/analysis/flight_quantities.hpp"
-#include "ctol/controllers/methods.hpp"
+#include "ctol/controllers/feedforward_reference.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/foundation/parameters.hpp"
 #include "ctol/reference/terrain_command.hpp"

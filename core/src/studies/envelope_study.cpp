@@ -9,10 +9,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/controllers/methods.hpp"
+#include "ctol/controllers/feedforward_reference.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/inversion/collocation_inversion.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/scenario/design_context.hpp"
+#include "ctol/scenario/run.hpp"
 #include "ctol/simulation/integrator_registry.hpp"
 #include "study_common.hpp"
 
@@ -269,14 +271,15 @@ json EnvelopeStudy::run_case(std::size_t index) const {
   SimulationOptions options;
   options.duration_s = duration + settings_.tail_s;
 
+  // The cell's scenario: what its controllers are designed in.
+  const Scenario cell =
+      scenario_in_code("envelope", settings_.aircraft, "aircraft", command, options.duration_s);
   const auto feedback_only = [&]() -> std::shared_ptr<const Controller> {
-    MethodSettings method;
-    method.airspeed_mps = v;
-    return make_controller(Method::feedback_only, design_, command, method);
+    return registered_controller("feedback_only").make(design_context(cell));
   };
   const auto with_feedforward = [&]() -> std::shared_ptr<const Controller> {
     if (!feedforward) throw *picard_error;
-    return make_feedforward_controller(design_, command, feedforward);
+    return registered_controller("feedforward_feedback").make(design_context(cell, feedforward));
   };
   // Each controller on the ideal plant, then on the limited one (envelope_runs' order); a
   // limited run that no limit touches is the ideal one (run_ideal_and_limited).

@@ -15,6 +15,7 @@
 #include "ctol/foundation/errors.hpp"
 #include "ctol/inversion/preview_inversion.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/scenario/design_context.hpp"
 #include "study_common.hpp"
 
 namespace ctol {
@@ -196,10 +197,7 @@ json PreviewStudy::run_case(std::size_t index) const {
   const Scenario& scenario = settings_.scenarios[index / (settings_.previews + 1)];
   const std::size_t i = index % (settings_.previews + 1);
   const bool noncausal = i == settings_.previews;
-  const ScaledModel design = design_model(scenario);
-  const DesignContext context{.design_model = design,
-                              .command = scenario.command,
-                              .airspeed_mps = design_airspeed_mps(scenario)};
+  const DesignContext context = design_context(scenario);
   json row = {{"index", index}, {"scenario", scenario.name}};
   const double tp = noncausal ? kNaN : preview_time_s(settings_, i);
   const double interval = noncausal ? kNaN : std::min(settings_.interval_s, 0.5 * tp);
@@ -231,12 +229,12 @@ json PreviewStudy::run_case(std::size_t index) const {
   const double trim_theta = trim_level_flight(plant->model(), design_airspeed_mps(scenario)).theta;
   for (const std::string& start : preview_starts()) {
     SimulationOptions options = simulation_options(scenario);
-    State x0 = printed_state(scenario, design, 0.0);
+    State x0 = printed_state(scenario, context.design_model, 0.0);
     if (start == "exact" && controller) x0 = exact_initial_state(x0, reference_of(*controller));
     if (start == "early") {
       options.start_s = early_start_s(settings_);
       options.duration_s = scenario.duration_s - options.start_s;
-      x0 = printed_state(scenario, design, options.start_s);
+      x0 = printed_state(scenario, context.design_model, options.start_s);
     }
     const SweepCase c{plant,
                       [&] {

@@ -8,10 +8,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/controllers/controller_registry.hpp"
-#include "ctol/controllers/methods.hpp"
+#include "ctol/controllers/feedforward_reference.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/model/trim.hpp"
+#include "ctol/scenario/design_context.hpp"
+#include "ctol/scenario/run.hpp"
 #include "ctol/simulation/integrator_registry.hpp"
 #include "study_common.hpp"
 
@@ -112,21 +113,21 @@ std::vector<std::string> robustness_runs(const RobustnessSettings& s) {
 
 RobustnessStudy::RobustnessStudy(RobustnessSettings settings) : settings_(std::move(settings)) {
   check(settings_);
-  const ScaledModel design = scale(settings_.aircraft);
   command_ = std::make_shared<const NoeManeuver>(settings_.noe);
-  MethodSettings method;
-  method.airspeed_mps = settings_.noe.speed_mps;
-  // Designed once on the nominal model and shared, read-only, by every case and thread.
-  feedback_only_ = make_controller(Method::feedback_only, design, command_, method);
-  feedforward_ = make_controller(Method::feedforward_feedback, design, command_, method);
-  // The integral controller on the same feedforward; the one driving limited actuators knows
-  // their limits (its anti-windup).
-  DesignContext context{
-      .design_model = design, .command = command_, .airspeed_mps = settings_.noe.speed_mps};
-  context.feedforward = feedforward_reference(design, command_, settings_.noe.speed_mps);
-  integral_ideal_ = make_controller("feedforward_feedback_integral", context, json::object());
-  context.limits = settings_.limits;
-  integral_limited_ = make_controller("feedforward_feedback_integral", context, json::object());
+  // Designed once on the nominal aircraft and shared, read-only, by every case and thread; the
+  // paper's two controllers and the integral one on one feedforward.
+  Scenario nominal = scenario_in_code("robustness", settings_.aircraft, "nominal aircraft",
+                                      command_, settings_.noe.duration_s);
+  const auto feedforward =
+      feedforward_reference(design_model(nominal), command_, design_airspeed_mps(nominal));
+  const DesignContext ideal = design_context(nominal, feedforward);
+  feedback_only_ = registered_controller("feedback_only").make(ideal);
+  feedforward_ = registered_controller("feedforward_feedback").make(ideal);
+  const RunController integral = registered_controller("feedforward_feedback_integral");
+  integral_ideal_ = integral.make(ideal);
+  // The one driving limited actuators knows their limits (its anti-windup).
+  nominal.actuators = {.mode = ActuatorMode::limited, .limits = settings_.limits};
+  integral_limited_ = integral.make(design_context(nominal, feedforward));
 }
 
 std::shared_ptr<const Controller> RobustnessStudy::controller_of(const std::string& run) const {

@@ -8,9 +8,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "ctol/controllers/controller_registry.hpp"
-#include "ctol/controllers/methods.hpp"
+#include "ctol/controllers/feedforward_reference.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/scenario/design_context.hpp"
+#include "ctol/scenario/run.hpp"
 #include "ctol/simulation/integrator_registry.hpp"
 #include "ctol/studies/robustness_study.hpp"
 #include "study_common.hpp"
@@ -121,15 +122,15 @@ TurbulenceStudy::TurbulenceStudy(TurbulenceSettings settings) : settings_(std::m
   const ScaledModel design = scale(settings_.aircraft);
   command_ = std::make_shared<const NoeManeuver>(settings_.noe);
   trim_ = trim_level_flight(design, settings_.noe.speed_mps);
-  DesignContext context{.design_model = design,
-                        .command = command_,
-                        .airspeed_mps = settings_.noe.speed_mps,
-                        .start_trim = trim_};
-  // One feedforward for the methods that need it; every controller designed once and shared,
-  // read-only, by every case and thread.
-  context.feedforward = feedforward_reference(design, command_, settings_.noe.speed_mps);
+  // The runs start in the aircraft's level trim. One feedforward for the methods that need it;
+  // every controller designed once and shared, read-only, by every case and thread.
+  Scenario still_air = scenario_in_code("turbulence", settings_.aircraft, "aircraft", command_,
+                                        settings_.noe.duration_s);
+  still_air.initial_state = InitialStateKind::trim;
+  const DesignContext context =
+      design_context(still_air, feedforward_reference(design, command_, settings_.noe.speed_mps));
   for (const std::string& method : settings_.methods) {
-    controllers_.push_back(make_controller(method, context, json::object()));
+    controllers_.push_back(registered_controller(method).make(context));
   }
 }
 

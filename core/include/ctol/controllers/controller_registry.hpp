@@ -53,6 +53,10 @@ struct ControllerType {
 
 using ControllerRegistry = Registry<ControllerType>;
 
+// Builds a controller in a design context: a registered controller with its parameters bound, or
+// a controller of outside code.
+using ControllerFactory = std::function<std::unique_ptr<Controller>(const DesignContext&)>;
+
 // The controller `name` designed in `context` with `parameters` (path: their JSON path, for
 // errors). Throws InputError for an unknown name, ParameterError for a bad parameter, and what
 // the design throws (InversionError, DesignError).

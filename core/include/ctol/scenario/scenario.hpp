@@ -15,6 +15,7 @@
 #include "ctol/foundation/errors.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/model/aircraft.hpp"
+#include "ctol/model/equation_slips.hpp"
 #include "ctol/model/plant.hpp"
 #include "ctol/model/turbulence.hpp"
 #include "ctol/reference/commands.hpp"
@@ -50,6 +51,9 @@ struct Scenario {
   std::string flown_aircraft_source;
   AircraftData design_aircraft;
   AircraftData flown_aircraft;
+  // The paper's equations as printed on the controller's side (design_model's slips), set by a
+  // program that tests them; none in a file.
+  EquationSlips design_slips;
   // Limits: the flown aircraft file's "actuators" section with the scenario's overrides.
   Actuators actuators;
   InitialStateKind initial_state = InitialStateKind::paper;
@@ -67,6 +71,14 @@ struct Scenario {
   // The optional "disturbance": turbulence the flown aircraft meets (intensity none: still air).
   Disturbance disturbance;
 };
+
+// A scenario made in code, for a program or study that varies what a file would fix: `aircraft`
+// designed on and flown (its `source` names it), ideal actuators, the paper's start, `command`
+// flown for `duration_s` by the default integrator (cvode_adams with its default tolerances), a
+// specification without limits. The caller changes the fields it needs.
+Scenario scenario_in_code(const std::string& name, const AircraftData& aircraft,
+                          const std::string& source, std::shared_ptr<const Command> command,
+                          double duration_s);
 
 // Reads and checks a scenario file. Paths in it are relative to its folder. Throws ScenarioError
 // ("scenario file 'F': command.parameters.height_m: ...") for anything refused.
@@ -90,6 +102,7 @@ double design_airspeed_mps(const Scenario& scenario);
 // starts from 100 m/s and commands 130 m/s).
 double start_airspeed_mps(const Scenario& scenario);
 
+// The design aircraft scaled, with the scenario's design slips.
 ScaledModel design_model(const Scenario& scenario);
 Plant flown_plant(const Scenario& scenario);
 // The scenario's gusts (null in still air): Dryden turbulence at the design airspeed, the same
