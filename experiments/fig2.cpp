@@ -14,6 +14,8 @@
 #include "ctol/model/normal_form.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/scenario/design_context.hpp"
+#include "ctol/scenario/run.hpp"
 #include "ctol/simulation/simulation.hpp"
 #include "experiment_common.hpp"
 
@@ -146,10 +148,10 @@ void write_results(ResultFolder& folder, const json& document, const SimulationR
 
 void run_fig2(const CLI::App& app, const Fig2Options& o) {
   ResultFolder folder(o.common.out, "fig2");  // before the work: a bad --out fails at once
-  const Scenario scenario = fig2_scenario(app, o);
+  Scenario scenario = fig2_scenario(app, o);
   // The controller's model: the printed slips, if any, on the design aircraft's constants.
-  ScaledModel model = design_model(scenario);
-  model.slips = parse_slips(o.slips);
+  scenario.design_slips = parse_slips(o.slips);
+  const ScaledModel model = design_model(scenario);
   // The paper's case: a speed step from 100 m/s (the start) to 130 m/s (the design speed).
   const double speed_before = start_airspeed_mps(scenario), speed = design_airspeed_mps(scenario);
   const NominalSystem nominal = nominal_system(model, speed);
@@ -157,8 +159,6 @@ void run_fig2(const CLI::App& app, const Fig2Options& o) {
   // controller assumes.
   const State start = initial_state(scenario);
   const std::shared_ptr<const Command> command = scenario.command;
-  // theta* of eq (26)
-  const auto reference = std::make_shared<const ConstantPitchReference>(nominal.trim.theta);
   const Plant plant = flown_plant(scenario);  // the paper's: the design aircraft, ideal actuators
   SimulationOptions simulation = simulation_options(scenario);
   if (o.common.smoke) simulation.duration_s = 2.0;
@@ -167,9 +167,10 @@ void run_fig2(const CLI::App& app, const Fig2Options& o) {
   FeedbackGains lqr = printed;
   const LqrDesign design = design_pitch_loop(nominal);
   lqr.k = design.K.row(0).transpose();
+  const DesignContext context = design_context(scenario);
   auto run = [&](const FeedbackGains& gains) {
-    const TrackingController controller(model, command, gains, reference);
-    return simulate_closed_loop(plant, controller, start, simulation);
+    const auto controller = registered_controller("feedback_only", to_json(gains)).make(context);
+    return simulate_closed_loop(plant, *controller, start, simulation);
   };
   const bool primary_is_lqr = o.gains_choice == "lqr";
   const SimulationResult primary = run(primary_is_lqr ? lqr : printed);

@@ -15,6 +15,7 @@
 #include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/scenario/scenario.hpp"
 #include "experiment_common.hpp"
 
 namespace {
@@ -127,13 +128,17 @@ void print_summary(const json& d, const NoeParameters& noe, const std::filesyste
 
 void run_fig5(Fig5Options o) {
   ResultFolder folder(o.common.out, "fig5");  // before the work: a bad --out fails at once
-  // The inversion's model: the printed slips of (13)-(14), if any, on the aircraft's constants.
-  ScaledModel model = scale(experiments::load_aircraft(o.common));
-  model.slips = parse_slips(o.slips);
   NoeParameters& noe = o.noe;
   noe.speed_before_mps = noe.speed_mps;
-  const auto command = std::make_shared<const NoeManeuver>(noe);
-  const InternalDynamics dynamics(model, command, noe.speed_mps);
+  Scenario scenario =
+      scenario_in_code("fig5", experiments::load_aircraft(o.common),
+                       o.common.aircraft_file.empty() ? "dc8" : o.common.aircraft_file,
+                       std::make_shared<const NoeManeuver>(noe), noe.duration_s);
+  // The inversion's model: the printed slips of (13)-(14), if any, on the aircraft's constants.
+  scenario.design_slips = parse_slips(o.slips);
+  const ScaledModel model = design_model(scenario);
+  const std::shared_ptr<const Command> command = scenario.command;
+  const InternalDynamics dynamics(model, command, design_airspeed_mps(scenario));
   const BoundedSolution solution = invert_picard(dynamics, o.inversion);
   const double residual = inversion_residual(dynamics, solution);
   // The second, independent method on the same grid: how far apart are they?

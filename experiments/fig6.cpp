@@ -17,6 +17,8 @@
 #include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/scenario/design_context.hpp"
+#include "ctol/scenario/run.hpp"
 #include "ctol/simulation/simulation.hpp"
 #include "experiment_common.hpp"
 
@@ -71,12 +73,12 @@ Scenario fig6_scenario(const CLI::App& app, const Fig6Options& o) {
 struct Case {
   const char* name;
   State start;
-  std::shared_ptr<const PitchReference> reference;
+  const char* controller;  // registered
 };
 
 // One case: its metrics (and the thrust and elevator it needed against the aircraft's limits),
 // or the error that stopped it, reported as the result of that case.
-json run_case(const Case& c, const Plant& plant, const TrackingController& controller,
+json run_case(const Case& c, const Plant& plant, const Controller& controller,
               const SimulationOptions& simulation,
               std::vector<std::pair<std::string, CsvTable>>& tables) {
   json entry;
@@ -144,10 +146,10 @@ void print_summary(const json& document, const FeedbackGains& gains,
 
 void run_fig6(const CLI::App& app, const Fig6Options& o) {
   ResultFolder folder(o.common.out, "fig6");  // before the work: a bad --out fails at once
-  const Scenario scenario = fig6_scenario(app, o);
+  Scenario scenario = fig6_scenario(app, o);
   // The controller's and the inversion's model: the printed slips, if any.
-  ScaledModel model = design_model(scenario);
-  model.slips = parse_slips(o.slips);
+  scenario.design_slips = parse_slips(o.slips);
+  const ScaledModel model = design_model(scenario);
   const Plant plant = flown_plant(scenario);  // the paper's: the design aircraft, ideal actuators
   const std::shared_ptr<const Command> command = scenario.command;
   const double speed = design_airspeed_mps(scenario);
@@ -159,16 +161,16 @@ void run_fig6(const CLI::App& app, const Fig6Options& o) {
   BoundedSolution inversion = invert_picard(dynamics);
   experiments::check_inversion_health(inversion, inversion.history.back().residual_41);
   const auto feedforward = std::make_shared<const BoundedPitchReference>(std::move(inversion));
-  const auto trim_reference = std::make_shared<const ConstantPitchReference>(nominal.trim.theta);
   SimulationOptions simulation = simulation_options(scenario);
   if (o.common.smoke) simulation.duration_s = 2.0;
 
   const State paper_start = paper_initial_state(speed, model.g);
   const State exact_start = exact_initial_state(paper_start, *feedforward);
   const PitchReferencePoint eta_s0 = feedforward->at(0.0);
-  const Case cases[] = {{"paper_initial_state", paper_start, feedforward},
-                        {"exact_initial_state", exact_start, feedforward},
-                        {"feedback_only_same_gains", paper_start, trim_reference}};
+  // The feedback-only case: the same gains on theta* = the level trim.
+  const Case cases[] = {{"paper_initial_state", paper_start, "feedforward_feedback"},
+                        {"exact_initial_state", exact_start, "feedforward_feedback"},
+                        {"feedback_only_same_gains", paper_start, "feedback_only"}};
   json document;
   document["model"] = to_json(model);
   document["slips"] = to_json(model.slips);
@@ -180,9 +182,10 @@ void run_fig6(const CLI::App& app, const Fig6Options& o) {
   document["ode_relative_tolerance"] = simulation.ode.relative_tolerance;
   document["scenario"] = to_json(scenario);
   std::vector<std::pair<std::string, CsvTable>> tables;
+  const DesignContext context = design_context(scenario, feedforward);
   for (const Case& c : cases) {
-    const TrackingController controller(model, command, gains, c.reference);
-    document["cases"][c.name] = run_case(c, plant, controller, simulation, tables);
+    const auto controller = registered_controller(c.controller, to_json(gains)).make(context);
+    document["cases"][c.name] = run_case(c, plant, *controller, simulation, tables);
   }
   if (plant.actuators().limits) {
     document["actuator_limits"] = to_json(*plant.actuators().limits);

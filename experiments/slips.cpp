@@ -19,6 +19,8 @@
 #include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/scenario/design_context.hpp"
+#include "ctol/scenario/run.hpp"
 #include "ctol/simulation/simulation.hpp"
 #include "experiment_common.hpp"
 
@@ -78,10 +80,19 @@ json gain_variants(const ScaledModel& controller, double speed_mps) {
 }
 
 // A run's summary; the failure, if any, stays in it (diverged_at_s, divergence_reason).
-json run_json(const Plant& plant, const TrackingController& controller, const State& start,
+json run_json(const Plant& plant, const Controller& controller, const State& start,
               const SimulationOptions& options, double trim_theta, SimulationResult& result) {
   result = simulate_closed_loop(plant, controller, start, options);
   return to_json(summarize(result, plant, trim_theta));
+}
+
+// The controller's side of a case: the aircraft with the printed slips, tracking `command`.
+Scenario slipped(const AircraftData& aircraft, const EquationSlips& slips,
+                 std::shared_ptr<const Command> command, const char* figure) {
+  Scenario scenario = scenario_in_code(figure, aircraft, "aircraft", std::move(command),
+                                       SimulationOptions{}.duration_s);
+  scenario.design_slips = slips;
+  return scenario;
 }
 
 struct CaseResult {
@@ -123,10 +134,10 @@ CaseResult run_case(const AircraftData& aircraft, const Plant& plant, const Equa
   try {
     const auto command = std::make_shared<const NoeManeuver>(
         NoeParameters{.speed_mps = speed, .speed_before_mps = speed_before});
-    const auto reference = std::make_shared<const ConstantPitchReference>(nominal->trim.theta);
-    const TrackingController controller(model, command, printed_gains_feedback_only(), reference);
+    const auto controller = registered_controller("feedback_only")
+                                .make(design_context(slipped(aircraft, slips, command, "fig2")));
     SimulationResult result;
-    e["fig2"] = run_json(plant, controller, trim_level_flight(plant.model(), speed_before).state,
+    e["fig2"] = run_json(plant, *controller, trim_level_flight(plant.model(), speed_before).state,
                          simulation, nominal->trim.theta, result);
   } catch (const Error& err) {
     e["fig2"] = {{"error", err.what()}};
@@ -141,11 +152,12 @@ CaseResult run_case(const AircraftData& aircraft, const Plant& plant, const Equa
     const PitchReferencePoint eta_s0 = feedforward->at(0.0);
     e["fig6"]["theta_star_0_rad"] = eta_s0.theta;
     e["fig6"]["theta_star_dot_0_radps"] = eta_s0.theta_dot;
-    const TrackingController controller(model, command, printed_gains_with_feedforward(),
-                                        feedforward);
+    const auto controller =
+        registered_controller("feedforward_feedback")
+            .make(design_context(slipped(aircraft, slips, command, "fig6"), feedforward));
     const State start = paper_initial_state(speed, g);
     SimulationResult result;
-    const json run = run_json(plant, controller, start, simulation, nominal->trim.theta, result);
+    const json run = run_json(plant, *controller, start, simulation, nominal->trim.theta, result);
     e["fig6"].update(run);
     if (!result.failure) {
       for (const TrajectorySample& s : result.samples) {
@@ -157,7 +169,7 @@ CaseResult run_case(const AircraftData& aircraft, const Plant& plant, const Equa
     const State exact = exact_initial_state(start, *feedforward);
     SimulationResult exact_result;
     e["fig6"]["exact_start"] =
-        run_json(plant, controller, exact, simulation, nominal->trim.theta, exact_result);
+        run_json(plant, *controller, exact, simulation, nominal->trim.theta, exact_result);
   } catch (const Error& err) {
     e["fig6"]["error"] = err.what();
   }
