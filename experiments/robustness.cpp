@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
     try {
       const auto study = make_study();
       if (write_case) write_aircraft(*study, *write_case, write_aircraft_args[1]);
-      if (only_case) fmt::print("{}\n", study->run_case(*only_case).dump(2));
+      if (only_case) fmt::print("{}\n", study->compute_row(*only_case).dump(2));
       return 0;
     } catch (const std::exception& e) {
       experiments::print_error("robustness", e.what());

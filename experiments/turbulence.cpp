@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
   };
   if (case_index) {
     try {
-      fmt::print("{}\n", make_study()->run_case(*case_index).dump(2));
+      fmt::print("{}\n", make_study()->compute_row(*case_index).dump(2));
       return 0;
     } catch (const std::exception& e) {
       experiments::print_error("turbulence", e.what());

@@ -182,11 +182,11 @@ TEST_CASE("turbulence study: rows from the case index alone, gust files of the f
   REQUIRE(study.case_count() == 3);
   CHECK(study.disturbance_of(0).intensity == TurbulenceIntensity::none);
   CHECK(study.disturbance_of(2).seed == 2);
-  const json row = study.run_case(2);
-  CHECK(row == study.run_case(2));
+  const json row = study.compute_row(2);
+  CHECK(row == study.compute_row(2));
   CHECK(row.at("intensity") == "severe");
   CHECK(row.at("runs").at("feedforward_feedback").at("class") == "ok");
-  std::vector<json> rows = {study.run_case(0), study.run_case(1), row};
+  std::vector<json> rows = {study.compute_row(0), study.compute_row(1), row};
   const json summary = study.summary(rows);
   CHECK(summary.at("per_intensity").at("feedforward_feedback").at(0).at("runs") == 2);
   CHECK(summary.at("still_air").contains("feedforward_feedback_integral"));

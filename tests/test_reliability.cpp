@@ -74,7 +74,7 @@ class SquaresStudy final : public ctol::SweepStudy {
   std::string name() const override { return "squares"; }
   json settings() const override { return {{"cases", cases_}}; }
   std::size_t case_count() const override { return cases_; }
-  json run_case(std::size_t index) const override {
+  json compute_row(std::size_t index) const override {
     return {{"index", index}, {"square", index * index}};
   }
   std::string table_file() const override { return "squares.csv"; }
@@ -350,7 +350,7 @@ TEST_CASE("reliability: restart-file rows that are no rows of the shard are drop
   CHECK(rows.dropped == 7);
   CHECK(rows.computed == 5);
   REQUIRE(rows.rows.size() == 6);
-  for (std::size_t i = 0; i < 6; ++i) CHECK(rows.rows[i] == study.run_case(i));
+  for (std::size_t i = 0; i < 6; ++i) CHECK(rows.rows[i] == study.compute_row(i));
   // The file was written anew: the header and the good rows only.
   const std::string text = contents(partial);
   CHECK(lines_of(text) == 7);
@@ -543,7 +543,7 @@ TEST_CASE("reliability: a perturbed aircraft with no level trim is a case of cla
   std::vector<json> rows;
   std::size_t no_trim = 0;
   for (std::size_t i = 1; i < study.case_count(); ++i) {
-    const json row = study.run_case(i);  // never throws for want of a trim
+    const json row = study.compute_row(i);  // never throws for want of a trim
     if (row["runs"]["feedback_only_ideal"]["class"] == "no_trim") {
       ++no_trim;
       CHECK(row["trim_theta_rad"].is_null());

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/controllers/methods.hpp"
+#include "ctol/analysis/specification.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/model/perturbation.hpp"
 #include "ctol/results/provenance.hpp"
@@ -61,7 +62,7 @@ class ToyStudy final : public SweepStudy {
   std::string name() const override { return "toy"; }
   json settings() const override { return {{"cases", cases_}, {"seed", seed_}}; }
   std::size_t case_count() const override { return cases_; }
-  json run_case(std::size_t index) const override {
+  json compute_row(std::size_t index) const override {
     if (static_cast<long>(index) == crash_at_) throw std::runtime_error("crash");
     CaseRandom random(seed_, index);
     // An uneven cost, so that threads finish out of order.
@@ -106,6 +107,40 @@ TEST_CASE("sweep: run classes by name, and the failures of a simulation mapped o
   CHECK(run_class_of(SimulationFailure::transform_infeasible) == RunClass::transform_infeasible);
 }
 
+TEST_CASE("sweep: a run class and a verdict are one set of run endings, named alike where shared",
+          "[sweep]") {
+  // Each ending is a run class or a verdict, and every run class and verdict is an ending.
+  for (const RunEnding ending : all_run_endings()) {
+    std::size_t classes = 0, verdicts = 0;
+    for (const RunClass c : all_run_classes()) classes += ending_of(c) == ending ? 1 : 0;
+    for (const Verdict v : all_verdicts()) verdicts += ending_of(v) == ending ? 1 : 0;
+    INFO(to_string(ending));
+    CHECK(classes <= 1);
+    CHECK(verdicts <= 1);
+    CHECK(classes + verdicts >= 1);
+  }
+  // The failure classes both have are named alike; the judged ones by their file's words.
+  for (const RunClass c : all_run_classes()) {
+    for (const Verdict v : all_verdicts()) {
+      if (ending_of(c) != ending_of(v) || !is_failure_class(ending_of(c))) continue;
+      CHECK(std::string(to_string(c)) == to_string(v));
+      CHECK(std::string(to_string(c)) == to_string(ending_of(c)));
+    }
+  }
+  CHECK(ending_of(RunClass::ok) == ending_of(Verdict::pass));
+  CHECK(ending_of(RunClass::actuator_limits_exceeded) == ending_of(Verdict::fail));
+  CHECK(std::string(to_string(RunClass::ok)) == "ok");
+  CHECK(std::string(to_string(Verdict::pass)) == "pass");
+  // A failure of a simulation is the same ending in both.
+  for (const SimulationFailure f : {SimulationFailure::diverged, SimulationFailure::integrator,
+                                    SimulationFailure::transform_infeasible}) {
+    CHECK(ending_of(run_class_of(f)) == run_ending_of(f));
+    CHECK(ending_of(verdict_of(f)) == run_ending_of(f));
+  }
+  CHECK(flown_run_classes().size() + 1 == all_run_classes().size());
+  CHECK_THROWS_WITH(run_class_from_string("pass"), Catch::Contains("known: ok, diverged"));
+}
+
 TEST_CASE("sweep: a case's class comes from its run, its design and its actuators", "[sweep]") {
   const AircraftData aircraft = dc8_default();
   const ScaledModel model = scale(aircraft);
@@ -116,7 +151,7 @@ TEST_CASE("sweep: a case's class comes from its run, its design and its actuator
   c.options.duration_s = 20.0;
   SECTION("naive inversion leaves the saddle unstable: diverged") {
     c.controller = [&] { return make_controller(Method::naive_inversion, model, noe); };
-    const CaseOutcome o = run_case(c);
+    const CaseOutcome o = run_and_classify(c);
     CHECK(o.run_class == RunClass::diverged);
     CHECK_THAT(o.message, Catch::Contains("pitch"));
     CHECK(to_json(o)["failed_at_s"].get<double>() < 5.0);
@@ -125,7 +160,7 @@ TEST_CASE("sweep: a case's class comes from its run, its design and its actuator
     c.controller = []() -> std::shared_ptr<const Controller> {
       throw InversionError("no bounded solution", InversionFailure::growing);
     };
-    const CaseOutcome o = run_case(c);
+    const CaseOutcome o = run_and_classify(c);
     CHECK(o.run_class == RunClass::inversion_failed);
     CHECK(!o.summary);
     CHECK(to_json(o)["max_total_error_m"].is_null());
@@ -138,14 +173,14 @@ TEST_CASE("sweep: a case's class comes from its run, its design and its actuator
     c.controller = [&] { return make_controller(Method::feedforward_feedback, model, short_noe); };
     c.plant = std::make_shared<const Plant>(
         aircraft, Actuators{ActuatorMode::limited, dc8_actuator_limits()});
-    const CaseOutcome o = run_case(c);
+    const CaseOutcome o = run_and_classify(c);
     CHECK(o.run_class == RunClass::actuator_limits_exceeded);
     CHECK_THAT(o.message, Catch::Contains("elevator travel"));
     CHECK(o.summary->tracking.max_total_error_m < 1.0);  // it still flew the manoeuvre
     // The same limits on an ideal plant are only reported: the run is ok but not feasible.
     c.plant = std::make_shared<const Plant>(aircraft,
                                             Actuators{ActuatorMode::ideal, dc8_actuator_limits()});
-    const CaseOutcome reported = run_case(c);
+    const CaseOutcome reported = run_and_classify(c);
     CHECK(reported.run_class == RunClass::ok);
     CHECK(to_json(reported)["feasible"] == false);
   }
@@ -182,10 +217,10 @@ TEST_CASE("sweep: a limited run that no limit touches is the ideal one, bit for 
     const auto [on_ideal, on_limited] = run_ideal_and_limited(c, limited);
     REQUIRE(on_ideal.summary->within_limits.has_value());
     REQUIRE(*on_ideal.summary->within_limits);
-    check_same_outcome(on_ideal, run_case(c));
+    check_same_outcome(on_ideal, run_and_classify(c));
     SweepCase flown = c;
     flown.plant = limited;
-    check_same_outcome(on_limited, run_case(flown));
+    check_same_outcome(on_limited, run_and_classify(flown));
     CHECK(on_limited.run_class == RunClass::ok);
   }
   SECTION("beyond them: the limited run is flown, and differs") {
@@ -199,7 +234,7 @@ TEST_CASE("sweep: a limited run that no limit touches is the ideal one, bit for 
     CHECK(on_limited.run_class == RunClass::actuator_limits_exceeded);
     SweepCase flown = c;
     flown.plant = limited;
-    check_same_outcome(on_limited, run_case(flown));
+    check_same_outcome(on_limited, run_and_classify(flown));
     CHECK(on_limited.summary->tracking.max_total_error_m !=
           on_ideal.summary->tracking.max_total_error_m);
   }
@@ -381,17 +416,17 @@ TEST_CASE("robustness: case 0 is the paper's Fig 6 run; percentiles count failur
   settings.limited = false;
   const RobustnessStudy study(settings);
   CHECK(study.case_count() == 1 + 3 * 2);
-  const json nominal = study.run_case(0);
+  const json nominal = study.compute_row(0);
   // fig6: the printed initial state (level trim) gives 0.0282726 m (docs/results.md).
   CHECK(nominal["runs"]["feedforward_feedback_ideal"]["max_total_error_m"].get<double>() ==
         Approx(0.0282726).epsilon(1e-5));
   CHECK(nominal["factors"]["CL0"] == 1.0);
   // Cases 1 + s * samples + k: 1, 2 at 5 %, 3, 4 at 10 %, 5, 6 at 20 %.
-  const json sample = study.run_case(4);
+  const json sample = study.compute_row(4);
   CHECK(sample["sigma"] == 0.10);
   CHECK(sample["sample"] == 1);
-  CHECK(study.run_case(5)["sigma"] == 0.20);
-  CHECK(sample.dump() == study.run_case(4).dump());
+  CHECK(study.compute_row(5)["sigma"] == 0.20);
+  CHECK(sample.dump() == study.compute_row(4).dump());
   CHECK(sample["factors"]["CL0"] != 1.0);
   CHECK(to_json(study.aircraft_of(4))["CL0"]["value"] ==
         dc8_default().CL0.value * sample["factors"]["CL0"].get<double>());
@@ -433,9 +468,9 @@ TEST_CASE("envelope and robustness: the integrator by name", "[envelope][robustn
   s.duration_min_s = s.duration_max_s = 60.0;
   CHECK(s.integrator == "cvode_adams");
   CHECK(RobustnessSettings{}.integrator == fastest_equal_accuracy);
-  const json adams = EnvelopeStudy(s).run_case(0);
+  const json adams = EnvelopeStudy(s).compute_row(0);
   s.integrator = std::string(fastest_equal_accuracy);
-  const json per_run = EnvelopeStudy(s).run_case(0);
+  const json per_run = EnvelopeStudy(s).compute_row(0);
   for (const std::string& run : envelope_runs()) {
     INFO(run);
     REQUIRE(per_run["runs"][run]["class"] == adams["runs"][run]["class"]);
@@ -455,7 +490,7 @@ TEST_CASE("envelope and robustness: the integrator by name", "[envelope][robustn
   const EnvelopeStudy study(s);
   CHECK(study.settings()["integrator"] == "dop853");
   CHECK(envelope_settings_from_json(study.settings()).integrator == "dop853");
-  const json dop853 = study.run_case(0);
+  const json dop853 = study.compute_row(0);
   for (const std::string& run : envelope_runs()) {
     INFO(run);
     REQUIRE(dop853["runs"][run]["class"] == adams["runs"][run]["class"]);
@@ -478,7 +513,7 @@ TEST_CASE("envelope: known cells have known classes", "[envelope]") {
     s.heights = s.durations = 1;
     s.height_min_m = s.height_max_m = height;
     s.duration_min_s = s.duration_max_s = duration;
-    return EnvelopeStudy(s).run_case(0);
+    return EnvelopeStudy(s).compute_row(0);
   };
   SECTION("a tiny, slow NOE: every method is ok, the feedforward far better") {
     const json row = cell(50.0, 240.0);

@@ -174,54 +174,23 @@ nlohmann::json to_json(const Specification& spec) {
 // ------------------------------------------------------------------------------------
 
 const char* to_string(Verdict verdict) {
-  switch (verdict) {
-    case Verdict::pass:
-      return "pass";
-    case Verdict::fail:
-      return "fail";
-    case Verdict::diverged:
-      return "diverged";
-    case Verdict::inversion_failed:
-      return "inversion_failed";
-    case Verdict::transform_infeasible:
-      return "transform_infeasible";
-    case Verdict::controller_error:
-      break;
-  }
-  return "controller_error";
+  return enum_name(kVerdictNames, verdict);
 }
 
 std::vector<Verdict> all_verdicts() {
-  return {Verdict::pass,
-          Verdict::fail,
-          Verdict::diverged,
-          Verdict::inversion_failed,
-          Verdict::transform_infeasible,
-          Verdict::controller_error};
+  return enum_values(kVerdictNames);
 }
 
 Verdict verdict_from_string(std::string_view name) {
-  std::string known;
-  for (Verdict v : all_verdicts()) {
-    if (name == to_string(v)) return v;
-    known += fmt::format("{}{}", known.empty() ? "" : ", ", to_string(v));
-  }
-  throw InputError(fmt::format("unknown verdict '{}' (known: {})", name, known));
+  return enum_from_name(kVerdictNames, name, "verdict");
 }
 
 bool is_failure_class(Verdict verdict) {
-  return verdict != Verdict::pass && verdict != Verdict::fail;
+  return is_failure_class(ending_of(verdict));
 }
 
 Verdict verdict_of(SimulationFailure failure) {
-  switch (failure) {
-    case SimulationFailure::transform_infeasible:
-      return Verdict::transform_infeasible;
-    case SimulationFailure::diverged:
-    case SimulationFailure::integrator:
-      break;
-  }
-  return Verdict::diverged;
+  return static_cast<Verdict>(run_ending_of(failure));
 }
 
 // ---- margins ------------------------------------------------------------------------------------

@@ -224,7 +224,7 @@ std::size_t EnvelopeStudy::case_count() const {
   return settings_.heights * settings_.durations;
 }
 
-json EnvelopeStudy::run_case(std::size_t index) const {
+json EnvelopeStudy::compute_row(std::size_t index) const {
   if (index >= case_count()) throw InputError(fmt::format("envelope: no case {}", index));
   const double height = envelope_height_m(settings_, index % settings_.heights);
   const double duration = envelope_duration_s(settings_, index / settings_.heights);

@@ -191,7 +191,7 @@ std::size_t PreviewStudy::case_count() const {
   return settings_.scenarios.size() * (settings_.previews + 1);
 }
 
-json PreviewStudy::run_case(std::size_t index) const {
+json PreviewStudy::compute_row(std::size_t index) const {
   if (index >= case_count()) throw InputError(fmt::format("preview study: no case {}", index));
   const Scenario& scenario = settings_.scenarios[index / (settings_.previews + 1)];
   const std::size_t i = index % (settings_.previews + 1);
@@ -244,7 +244,7 @@ json PreviewStudy::run_case(std::size_t index) const {
                         return controller;
                       },
                       x0, options, trim_theta};
-    row["runs"][start] = to_json(ctol::run_case(c));
+    row["runs"][start] = to_json(ctol::run_and_classify(c));
   }
   return row;
 }

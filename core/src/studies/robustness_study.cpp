@@ -166,7 +166,7 @@ AircraftData RobustnessStudy::aircraft_of(std::size_t index) const {
   return perturb(settings_.aircraft, factors_of(index), label);
 }
 
-json RobustnessStudy::run_case(std::size_t index) const {
+json RobustnessStudy::compute_row(std::size_t index) const {
   const AerodynamicFactors factors = factors_of(index);
   json row = {{"index", index},
               {"sigma", sigma_of(index)},
@@ -213,7 +213,7 @@ json RobustnessStudy::run_case(std::size_t index) const {
       row["runs"][twin] = to_json(on_limited);
       continue;
     }
-    row["runs"][run] = to_json(ctol::run_case(c));
+    row["runs"][run] = to_json(ctol::run_and_classify(c));
   }
   return row;
 }

@@ -157,7 +157,7 @@ Disturbance TurbulenceStudy::disturbance_of(std::size_t index) const {
   return d;
 }
 
-json TurbulenceStudy::run_case(std::size_t index) const {
+json TurbulenceStudy::compute_row(std::size_t index) const {
   const Disturbance d = disturbance_of(index);
   std::shared_ptr<const GustField> gusts;
   if (d.intensity != TurbulenceIntensity::none) {
@@ -173,7 +173,7 @@ json TurbulenceStudy::run_case(std::size_t index) const {
     const std::shared_ptr<const Controller> controller = controllers_[m];
     const SweepCase c{plant, [controller] { return controller; }, trim_.state, options,
                       trim_.theta};
-    row["runs"][settings_.methods[m]] = to_json(ctol::run_case(c));
+    row["runs"][settings_.methods[m]] = to_json(ctol::run_and_classify(c));
   }
   return row;
 }

@@ -96,7 +96,7 @@ std::vector<std::string> serve(const SweepStudy& study, const std::vector<std::s
       [&] {
         try {
           for (long long index = take(); index >= 0; index = take()) {
-            record(study.run_case(static_cast<std::size_t>(index)).dump());
+            record(study.compute_row(static_cast<std::size_t>(index)).dump());
           }
         } catch (...) {
           record_error(0, what_of(std::current_exception()));
@@ -153,7 +153,7 @@ void work(const SweepStudy& study, unsigned thread_count) {
           }
           if (index < 0) return;
           try {
-            std::string line = study.run_case(static_cast<std::size_t>(index)).dump();
+            std::string line = study.compute_row(static_cast<std::size_t>(index)).dump();
             const std::lock_guard<std::mutex> lock(mutex);
             outbox.push_back(std::move(line));
           } catch (...) {

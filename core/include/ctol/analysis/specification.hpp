@@ -12,6 +12,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "ctol/analysis/run_ending.hpp"
+#include "ctol/foundation/enum_names.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/model/plant.hpp"
 #include "ctol/reference/commands.hpp"
@@ -57,20 +59,33 @@ nlohmann::json to_json(const Specification& specification);
 // ---- the verdict on a run
 // ------------------------------------------------------------------------
 
+// How a run ended (RunEnding), judged against a specification: pass within its limits, fail
+// beyond one; the failure classes are RunEnding's, named alike. A run always has a level trim
+// here, so no_trim is no verdict.
 enum class Verdict {
-  pass,              // ran to its end within every limit
-  fail,              // ran to its end, and some limit was violated
-  diverged,          // pitch or error past the run's divergence limits, or the integrator gave up
-  inversion_failed,  // the stable inversion behind the feedforward found no bounded solution
-  transform_infeasible,  // the control transform (13)-(14) had no physical solution mid-run
-  controller_error,      // the controller could not be built or threw an error of its own
+  pass = ending_value(RunEnding::within_limits),
+  fail = ending_value(RunEnding::beyond_limits),
+  diverged = ending_value(RunEnding::diverged),
+  inversion_failed = ending_value(RunEnding::inversion_failed),
+  transform_infeasible = ending_value(RunEnding::transform_infeasible),
+  controller_error = ending_value(RunEnding::controller_error),
 };
+inline constexpr EnumNames<Verdict, 6> kVerdictNames = {{
+    {Verdict::pass, "pass"},
+    {Verdict::fail, "fail"},
+    {Verdict::diverged, "diverged"},
+    {Verdict::inversion_failed, "inversion_failed"},
+    {Verdict::transform_infeasible, "transform_infeasible"},
+    {Verdict::controller_error, "controller_error"},
+}};
 const char* to_string(Verdict verdict);
-Verdict verdict_from_string(std::string_view name);  // InputError naming the known ones
+Verdict verdict_from_string(std::string_view name);  // UnknownNameError naming the known ones
 std::vector<Verdict> all_verdicts();
+constexpr RunEnding ending_of(Verdict verdict) {
+  return static_cast<RunEnding>(verdict);
+}
 bool is_failure_class(Verdict verdict);  // neither pass nor fail: the run did not finish
-// integrator -> diverged, the others by name: the classes a study's RunClass has (sweep.hpp),
-// named alike, except actuator_limits_exceeded, which a specification judges by its margins.
+// The verdict of a run that ended in `failure` (run_ending_of).
 Verdict verdict_of(SimulationFailure failure);
 
 struct LimitMargin {

@@ -80,7 +80,7 @@ class EnvelopeStudy final : public SweepStudy {
   std::string name() const override { return "envelope"; }
   nlohmann::json settings() const override;
   std::size_t case_count() const override;
-  nlohmann::json run_case(std::size_t index) const override;
+  nlohmann::json compute_row(std::size_t index) const override;
   std::string table_file() const override { return "cells.csv"; }
   std::string table(const std::vector<nlohmann::json>& rows) const override;
   // Cells per class for every run; per duration, the largest height below which every cell is

@@ -43,7 +43,7 @@ class PreviewStudy final : public SweepStudy {
   std::string name() const override { return "preview"; }
   nlohmann::json settings() const override;
   std::size_t case_count() const override;
-  nlohmann::json run_case(std::size_t index) const override;
+  nlohmann::json compute_row(std::size_t index) const override;
   std::string table_file() const override { return "preview.csv"; }
   std::string table(const std::vector<nlohmann::json>& rows) const override;
   // Per scenario and start: the noncausal error, the knee, the decay rate and the Tp within

@@ -61,7 +61,7 @@ class RobustnessStudy final : public SweepStudy {
   std::string name() const override { return "robustness"; }
   nlohmann::json settings() const override;
   std::size_t case_count() const override;
-  nlohmann::json run_case(std::size_t index) const override;
+  nlohmann::json compute_row(std::size_t index) const override;
   std::string table_file() const override { return "samples.csv"; }
   std::string table(const std::vector<nlohmann::json>& rows) const override;
   // Per run and sigma: samples, cells per class, fraction diverged, and the 50/90/99 %

@@ -57,7 +57,7 @@ class TurbulenceStudy final : public SweepStudy {
   std::string name() const override { return "turbulence"; }
   nlohmann::json settings() const override;
   std::size_t case_count() const override;
-  nlohmann::json run_case(std::size_t index) const override;
+  nlohmann::json compute_row(std::size_t index) const override;
   std::string table_file() const override { return "samples.csv"; }
   std::string table(const std::vector<nlohmann::json>& rows) const override;
   // Per method and intensity: runs, classes, fraction diverged, fraction whose commanded

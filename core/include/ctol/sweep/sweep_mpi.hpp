@@ -8,7 +8,8 @@
 #include <optional>
 
 #include "ctol/foundation/errors.hpp"
-#include "ctol/sweep/sweep.hpp"
+#include "ctol/sweep/sweep_run.hpp"
+#include "ctol/sweep/sweep_study.hpp"
 
 namespace ctol {
 

@@ -1,0 +1,23 @@
+// Readers of the values the suite's options take: a count, a shard. Each refuses what is not
+// exactly such a value with an InputError of one line.
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+#include "ctol/sweep/shard.hpp"
+
+namespace ctol {
+
+// The one reader of every count the suite is given (--samples, --grid, --shard, --seed, a case
+// index, ...): decimal digits only (no sign, space or exponent), the value in [low, high], never
+// wrapped around. Anything else is InputError, one line: "<what> '<text>': <why>" (without
+// "<what> " when `what` is empty).
+std::uint64_t parse_count(std::string_view text, std::uint64_t low, std::uint64_t high,
+                          std::string_view what);
+
+// "I/N" with 0 <= I < N <= kMaxStudyCases; anything else is InputError with one line saying
+// what is wrong.
+Shard parse_shard(std::string_view text);
+
+}  // namespace ctol
