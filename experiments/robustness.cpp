@@ -2,7 +2,7 @@
 // CL0, CD0, Cm_alpha, Cm_q, Cm_alphadot, CL_delta_e and Cm_delta_e each get their own lognormal
 // factor exp(sigma z), sigma 5, 10 and 20 %, 500 samples each from a fixed seed; feedback only
 // and feedforward + feedback stay designed on the nominal model. Writes samples.csv, rows.jsonl
-// and metrics.json (percentiles of the max error, fraction diverged); --only-sample K re-runs
+// and metrics.json (percentiles of the max error, fraction diverged); --only-case K re-runs
 // one case, --write-aircraft K FILE writes its aircraft (docs/studies.md).
 #include <cstdint>
 #include <limits>
@@ -86,9 +86,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bool ideal_only = false;
   app.add_flag("--ideal-only", ideal_only, "skip the runs with limited actuators");
-  std::string only_sample;
-  app.add_option("--only-sample", only_sample, "re-run case K alone and print its row")
-      ->check(experiments::count_in(0, kMaxStudyCases - 1));
+  std::string only_case_text;
+  experiments::add_only_case_option(app, only_case_text);
   std::vector<std::string> write_aircraft_args;
   app.add_option("--write-aircraft", write_aircraft_args,
                  "K FILE: write the aircraft of case K as an aircraft file")
@@ -105,7 +104,7 @@ int main(int argc, char** argv) {
         const auto case_number = [&](const std::string& text) {
           return static_cast<std::size_t>(parse_count(text, 0, cases - 1, "case"));
         };
-        if (app.count("--only-sample") > 0) only_case = case_number(only_sample);
+        if (app.count("--only-case") > 0) only_case = case_number(only_case_text);
         if (!write_aircraft_args.empty()) {
           write_case = case_number(write_aircraft_args[0]);
           if (write_aircraft_args[1].empty()) throw InputError("--write-aircraft: FILE is empty");

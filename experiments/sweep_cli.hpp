@@ -48,6 +48,13 @@ inline void add_sweep_options(CLI::App& app, SweepCommandLine& sweep) {
                "spread the cases over MPI ranks (mpirun -np N ...); rank 0 writes the results");
 }
 
+// --only-case K: run case K of the study alone and print its row instead of the sweep. Named by
+// the case index, the number every study program's rows and restart files know a case by.
+inline CLI::Option* add_only_case_option(CLI::App& app, std::string& case_text) {
+  return app.add_option("--only-case", case_text, "re-run case K alone and print its row")
+      ->check(count_in(0, kMaxStudyCases - 1));
+}
+
 // "--shard V" becomes "--shard=V", so that a value such as -1/2 reaches the shard check instead
 // of being read as an option.
 inline std::vector<std::string> joined_arguments(int argc, char** argv) {

@@ -213,9 +213,9 @@ TEST_CASE("reliability: a value outside its range is a bad command line (exit 2)
       {"robustness", "--sigmas nan"},
       {"robustness", "--sigmas 2"},
       {"robustness", "--sigmas -0.1"},
-      {"robustness", "--only-sample ''"},
-      {"robustness", "--smoke --only-sample 7"},
-      {"robustness", "--smoke --only-sample -1"},
+      {"robustness", "--only-case ''"},
+      {"robustness", "--smoke --only-case 7"},
+      {"robustness", "--smoke --only-case -1"},
       {"robustness", "--smoke --write-aircraft 1.5 x.json"},
       {"envelope", "--height-min 0"},
       {"envelope", "--height-max 1e300"},
@@ -243,7 +243,7 @@ TEST_CASE("reliability: an argument with a line break still gives one line of er
       {"envelope", "--shard $'0\\n/2'"},
       {"envelope", fmt::format("--smoke --out $'{}/a\\nb/x' --aircraft $'{}/no\\nfile'",
                                folder.path().string(), folder.path().string())},
-      {"robustness", "--only-sample $'1\\n2'"},
+      {"robustness", "--only-case $'1\\n2'"},
       {"merge",
        fmt::format("--out {}/m $'{}/no\\nshard'", folder.path().string(), folder.path().string())},
   };
@@ -456,7 +456,7 @@ TEST_CASE("reliability: --smoke keeps every option given with it", "[reliability
   CHECK(settings["duration_s"] == json({21.0, 22.0}));
   CHECK(settings["tail_s"] == 2.0);
   const auto row_of = [&](const std::string& options) {
-    const Run r = run(folder, fmt::format("{} --smoke --ideal-only --only-sample 1 {}",
+    const Run r = run(folder, fmt::format("{} --smoke --ideal-only --only-case 1 {}",
                                           program("robustness"), options));
     REQUIRE(r.exit_code == 0);
     return json::parse(r.out);

@@ -231,7 +231,7 @@ TEST_CASE("studies: a robustness sample re-runs alone, its aircraft is a valid a
   }
   REQUIRE(rows.size() == 7);
   const Run alone =
-      run(folder, fmt::format("{} --smoke --ideal-only --only-sample 6", program("robustness")));
+      run(folder, fmt::format("{} --smoke --ideal-only --only-case 6", program("robustness")));
   INFO(alone.err);
   REQUIRE(alone.exit_code == 0);
   CHECK(nlohmann::json::parse(alone.out) == rows[6]);
@@ -254,7 +254,9 @@ TEST_CASE("studies: a robustness sample re-runs alone, its aircraft is a valid a
     CHECK(r.exit_code == 0);
   }
   // A case past the last is a bad command line.
-  CHECK(run(folder, fmt::format("{} --smoke --only-sample 7", program("robustness"))).exit_code ==
+  CHECK(run(folder, fmt::format("{} --smoke --only-case 7", program("robustness"))).exit_code == 2);
+  // The option has one name in every study program.
+  CHECK(run(folder, fmt::format("{} --smoke --only-sample 6", program("robustness"))).exit_code ==
         2);
   std::filesystem::remove_all(folder);
 }
