@@ -97,15 +97,15 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(inversion_method_names()))
       ->capture_default_str();
   experiments::add_number_option(app, "--height-min", given.height_min_m, "lowest NOE height, m",
-                                 0.0, kMaxEnvelopeHeightM, true);
+                                 0.0, kMaxHeightM, true);
   experiments::add_number_option(app, "--height-max", given.height_max_m, "highest NOE height, m",
-                                 0.0, kMaxEnvelopeHeightM, true);
+                                 0.0, kMaxHeightM, true);
   experiments::add_number_option(app, "--duration-min", given.duration_min_s,
-                                 "shortest NOE duration, s", 0.0, kMaxEnvelopeDurationS, true);
+                                 "shortest NOE duration, s", 0.0, kMaxDurationS, true);
   experiments::add_number_option(app, "--duration-max", given.duration_max_s,
-                                 "longest NOE duration, s", 0.0, kMaxEnvelopeDurationS, true);
+                                 "longest NOE duration, s", 0.0, kMaxDurationS, true);
   experiments::add_number_option(app, "--tail", given.tail_s, "simulated after the manoeuvre, s",
-                                 0.0, kMaxEnvelopeDurationS);
+                                 0.0, kMaxDurationS);
   if (const auto code = experiments::parse_sweep_command_line(argc, argv, app, sweep)) {
     return *code;
   }

@@ -107,8 +107,7 @@ CLI::Option* add_number_option(CLI::App& app, const std::string& name, double& v
 }
 
 void add_noe_options(CLI::App& app, NoeParameters& noe) {
-  // 1e5 m is about where the atmosphere ends: a bigger climb is no manoeuvre of this model.
-  add_number_option(app, "--height", noe.height_m, "NOE peak height, m", -1e5, 1e5);
+  add_number_option(app, "--height", noe.height_m, "NOE peak height, m", -kMaxHeightM, kMaxHeightM);
   add_number_option(app, "--duration", noe.duration_s, "NOE duration, s", 0.0, kMaxDurationS, true);
 }
 

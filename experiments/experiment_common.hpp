@@ -14,6 +14,7 @@
 #include "ctol/model/aircraft.hpp"
 #include "ctol/model/equation_slips.hpp"
 #include "ctol/reference/commands.hpp"
+#include "ctol/reference/manoeuvre_limits.hpp"
 #include "ctol/scenario/scenario.hpp"
 #include "ctol/simulation/ode_integrator.hpp"
 
@@ -22,11 +23,6 @@ namespace ctol::experiments {
 // Exit codes: 0 success, 1 a failed run (error, failed health check), 2 a bad command line.
 inline constexpr int kRunFailed = 1;
 inline constexpr int kBadCommandLine = 2;
-
-// The longest manoeuvre a program accepts, s. It bounds time, memory and output: 1e4 s at the
-// 0.01 s output step is 1e6 trajectory rows per run (about 290 MB of CSV) and 1e6 inversion nodes;
-// fig6 --duration 1e4 takes about 20 s and 680 MB (measured).
-inline constexpr double kMaxDurationS = 1e4;
 
 struct CommonOptions {
   std::string aircraft_file;  // empty: the built-in DC-8 set

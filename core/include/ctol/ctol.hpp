@@ -27,6 +27,7 @@
 #include "ctol/model/turbulence.hpp"
 #include "ctol/reference/command_registry.hpp"
 #include "ctol/reference/commands.hpp"
+#include "ctol/reference/manoeuvre_limits.hpp"
 #include "ctol/reference/terrain_command.hpp"
 #include "ctol/control/approximate_minimum_phase.hpp"
 #include "ctol/control/controller.hpp"

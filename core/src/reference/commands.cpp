@@ -8,6 +8,7 @@
 
 #include "ctol/foundation/errors.hpp"
 #include "ctol/reference/command_registry.hpp"
+#include "ctol/reference/manoeuvre_limits.hpp"
 
 namespace ctol {
 
@@ -112,7 +113,6 @@ std::shared_ptr<const Command> make_noe(const nlohmann::json& p, const CommandCo
 
 }  // namespace
 
-// 1e5 m is about where the atmosphere ends; 1e4 s bounds a run's output (1e6 rows at 0.01 s).
 CTOL_REGISTER(CommandRegistry,
               {.name = "noe",
                .summary = "nap-of-the-earth manoeuvre of eq (43): z_c = (H/2)(1 - cos(2 pi t/T)) "
@@ -120,13 +120,13 @@ CTOL_REGISTER(CommandRegistry,
                .parameters = {{.name = "height_m",
                                .default_value = 250.0,
                                .description = "peak height H, m",
-                               .minimum = -1e5,
-                               .maximum = 1e5},
+                               .minimum = -kMaxHeightM,
+                               .maximum = kMaxHeightM},
                               {.name = "duration_s",
                                .default_value = 120.0,
                                .description = "duration T, s",
                                .minimum = 0.0,
-                               .maximum = 1e4,
+                               .maximum = kMaxDurationS,
                                .minimum_excluded = true},
                               {.name = "speed_mps",
                                .default_value = 130.0,

@@ -34,16 +34,16 @@ void check(const EnvelopeSettings& s) {
                     s.heights, s.durations, kMaxStudyCases));
   }
   if (!(s.height_min_m > 0.0) || !(s.height_max_m >= s.height_min_m) ||
-      !(s.height_max_m <= kMaxEnvelopeHeightM)) {
+      !(s.height_max_m <= kMaxHeightM)) {
     throw InputError(
         fmt::format("envelope: heights need 0 < {} <= {} m", s.height_min_m, s.height_max_m));
   }
   if (!(s.duration_min_s > 0.0) || !(s.duration_max_s >= s.duration_min_s) ||
-      !(s.duration_max_s <= kMaxEnvelopeDurationS)) {
+      !(s.duration_max_s <= kMaxDurationS)) {
     throw InputError(
         fmt::format("envelope: durations need 0 < {} <= {} s", s.duration_min_s, s.duration_max_s));
   }
-  if (!(s.speed_mps > 0.0) || !(s.tail_s >= 0.0) || !(s.tail_s <= kMaxEnvelopeDurationS)) {
+  if (!(s.speed_mps > 0.0) || !(s.tail_s >= 0.0) || !(s.tail_s <= kMaxDurationS)) {
     throw InputError("envelope: the speed must be positive and the tail not negative");
   }
   validate(s.limits);

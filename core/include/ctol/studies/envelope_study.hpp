@@ -15,6 +15,7 @@
 #include "ctol/model/aircraft.hpp"
 #include "ctol/model/plant.hpp"
 #include "ctol/model/trim.hpp"
+#include "ctol/reference/manoeuvre_limits.hpp"
 #include "ctol/sweep/sweep.hpp"
 
 namespace ctol {
@@ -42,11 +43,9 @@ struct EnvelopeSettings {
   std::string inversion = "picard";
 };
 
-// The ranges the study accepts: heights in (0, 1e5] m (about where the atmosphere ends, as every
-// program caps --height), durations in (0, 1e4] s and a tail in [0, 1e4] s (the longest
-// manoeuvre a program runs). InputError beyond them.
-inline constexpr double kMaxEnvelopeHeightM = 1e5;
-inline constexpr double kMaxEnvelopeDurationS = 1e4;
+// The ranges the study accepts are those of every manoeuvre (reference/manoeuvre_limits.hpp):
+// heights in (0, kMaxHeightM] m, durations in (0, kMaxDurationS] s and a tail in
+// [0, kMaxDurationS] s. InputError beyond them.
 
 // The tiny grid of the smoke test: 2 x 2, H 50-100 m, T 20-30 s.
 EnvelopeSettings envelope_smoke_settings();
