@@ -8,6 +8,7 @@
 #include "ctol/foundation/errors.hpp"
 #include "ctol/foundation/parameters.hpp"
 #include "ctol/foundation/registry.hpp"
+#include "ctol/results/input_file_limits.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/result_folder.hpp"
 #include "ctol/results/results_io.hpp"

@@ -8,6 +8,7 @@
 #include "aircraft_fields.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/model/aircraft.hpp"
+#include "ctol/results/input_file_limits.hpp"
 #include "ctol/results/results_io.hpp"
 
 namespace ctol {
@@ -218,8 +219,7 @@ class StrictJsonBuilder final : public nlohmann::json_sax<nlohmann::json> {
 AircraftData read_aircraft_file(const std::filesystem::path& path) {
   // A regular file only, opened without blocking (a FIFO with no writer is refused at once), and
   // read to at most one byte past the cap, whatever size it claims.
-  constexpr std::size_t kMaxBytes = std::size_t{1} << 20;
-  const std::string text = read_regular_file(path, kMaxBytes, "aircraft file");
+  const std::string text = read_regular_file(path, kMaxInputFileBytes, "aircraft file");
   // The parser takes a NUL byte for the end of the text and would ignore what follows it.
   if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
     throw InputError(fmt::format("aircraft file '{}': not valid JSON: a NUL byte at offset {}",

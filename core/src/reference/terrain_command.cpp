@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/foundation/errors.hpp"
+#include "ctol/results/input_file_limits.hpp"
 
 namespace ctol {
 
@@ -73,7 +74,7 @@ GroundProfile read_ground_profile(const std::filesystem::path& file) {
   std::error_code error;
   const auto size = std::filesystem::file_size(file, error);
   if (error) throw InputError(fmt::format("{}: cannot read ({})", file.string(), error.message()));
-  if (size > (1u << 20)) throw InputError(fmt::format("{}: over 1 MiB", file.string()));
+  if (size > kMaxInputFileBytes) throw InputError(fmt::format("{}: over 1 MiB", file.string()));
   std::ifstream in(file);
   if (!in) throw InputError(fmt::format("{}: cannot open", file.string()));
   GroundProfile profile;
