@@ -74,7 +74,7 @@ class SquaresStudy final : public ctol::SweepStudy {
   std::string name() const override { return "squares"; }
   json settings() const override { return {{"cases", cases_}}; }
   std::size_t case_count() const override { return cases_; }
-  json run_case(std::size_t index) const override {
+  json compute_row(std::size_t index) const override {
     return {{"index", index}, {"square", index * index}};
   }
   std::string table_file() const override { return "squares.csv"; }
@@ -213,9 +213,9 @@ TEST_CASE("reliability: a value outside its range is a bad command line (exit 2)
       {"robustness", "--sigmas nan"},
       {"robustness", "--sigmas 2"},
       {"robustness", "--sigmas -0.1"},
-      {"robustness", "--only-sample ''"},
-      {"robustness", "--smoke --only-sample 7"},
-      {"robustness", "--smoke --only-sample -1"},
+      {"robustness", "--only-case ''"},
+      {"robustness", "--smoke --only-case 7"},
+      {"robustness", "--smoke --only-case -1"},
       {"robustness", "--smoke --write-aircraft 1.5 x.json"},
       {"envelope", "--height-min 0"},
       {"envelope", "--height-max 1e300"},
@@ -243,7 +243,7 @@ TEST_CASE("reliability: an argument with a line break still gives one line of er
       {"envelope", "--shard $'0\\n/2'"},
       {"envelope", fmt::format("--smoke --out $'{}/a\\nb/x' --aircraft $'{}/no\\nfile'",
                                folder.path().string(), folder.path().string())},
-      {"robustness", "--only-sample $'1\\n2'"},
+      {"robustness", "--only-case $'1\\n2'"},
       {"merge",
        fmt::format("--out {}/m $'{}/no\\nshard'", folder.path().string(), folder.path().string())},
   };
@@ -350,7 +350,7 @@ TEST_CASE("reliability: restart-file rows that are no rows of the shard are drop
   CHECK(rows.dropped == 7);
   CHECK(rows.computed == 5);
   REQUIRE(rows.rows.size() == 6);
-  for (std::size_t i = 0; i < 6; ++i) CHECK(rows.rows[i] == study.run_case(i));
+  for (std::size_t i = 0; i < 6; ++i) CHECK(rows.rows[i] == study.compute_row(i));
   // The file was written anew: the header and the good rows only.
   const std::string text = contents(partial);
   CHECK(lines_of(text) == 7);
@@ -456,7 +456,7 @@ TEST_CASE("reliability: --smoke keeps every option given with it", "[reliability
   CHECK(settings["duration_s"] == json({21.0, 22.0}));
   CHECK(settings["tail_s"] == 2.0);
   const auto row_of = [&](const std::string& options) {
-    const Run r = run(folder, fmt::format("{} --smoke --ideal-only --only-sample 1 {}",
+    const Run r = run(folder, fmt::format("{} --smoke --ideal-only --only-case 1 {}",
                                           program("robustness"), options));
     REQUIRE(r.exit_code == 0);
     return json::parse(r.out);
@@ -543,7 +543,7 @@ TEST_CASE("reliability: a perturbed aircraft with no level trim is a case of cla
   std::vector<json> rows;
   std::size_t no_trim = 0;
   for (std::size_t i = 1; i < study.case_count(); ++i) {
-    const json row = study.run_case(i);  // never throws for want of a trim
+    const json row = study.compute_row(i);  // never throws for want of a trim
     if (row["runs"]["feedback_only_ideal"]["class"] == "no_trim") {
       ++no_trim;
       CHECK(row["trim_theta_rad"].is_null());

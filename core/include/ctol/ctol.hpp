@@ -1,29 +1,23 @@
-// Every public header of the suite, lowest layer first: for a program that wants the whole
-// library in one include. Each layer's folder holds its headers; a program that needs a few
-// includes them one by one and compiles faster. ctol/sweep/sweep_mpi.hpp is left out: it belongs
-// to the suite's MPI engine, which needs MPI and is not installed.
+// Every public header of the suite, one block per layer, lowest layer first: for a program
+// that wants the whole library in one include. A program that needs a few headers includes them
+// one by one and compiles faster. ctol/sweep/sweep_mpi.hpp is left out: it belongs to the suite's
+// MPI engine, which needs MPI and is not installed.
 #pragma once
 
-#include "ctol/analysis/flight_quantities.hpp"
-#include "ctol/analysis/robust_stability.hpp"
-#include "ctol/analysis/specification.hpp"
-#include "ctol/control/approximate_minimum_phase.hpp"
-#include "ctol/control/controller.hpp"
-#include "ctol/control/gain_fit.hpp"
-#include "ctol/control/integral_tracking_controller.hpp"
-#include "ctol/control/tracking_controller.hpp"
-#include "ctol/controllers/controller_registry.hpp"
-#include "ctol/controllers/feedforward_reference.hpp"
 #include "ctol/foundation/enum_names.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/foundation/parameters.hpp"
 #include "ctol/foundation/registry.hpp"
-#include "ctol/inversion/collocation_inversion.hpp"
-#include "ctol/inversion/preview_inversion.hpp"
-#include "ctol/inversion/stable_inversion.hpp"
+
+#include "ctol/results/input_file_limits.hpp"
+#include "ctol/results/provenance.hpp"
+#include "ctol/results/result_folder.hpp"
+#include "ctol/results/results_io.hpp"
+
 #include "ctol/linalg/care.hpp"
 #include "ctol/linalg/dual.hpp"
 #include "ctol/linalg/eigenvalues.hpp"
+
 #include "ctol/model/actuators.hpp"
 #include "ctol/model/aircraft.hpp"
 #include "ctol/model/calibration.hpp"
@@ -35,22 +29,54 @@
 #include "ctol/model/plant.hpp"
 #include "ctol/model/trim.hpp"
 #include "ctol/model/turbulence.hpp"
+
 #include "ctol/reference/command_registry.hpp"
 #include "ctol/reference/commands.hpp"
+#include "ctol/reference/manoeuvre_limits.hpp"
 #include "ctol/reference/terrain_command.hpp"
-#include "ctol/results/provenance.hpp"
-#include "ctol/results/result_folder.hpp"
-#include "ctol/results/results_io.hpp"
+
+#include "ctol/control/approximate_minimum_phase.hpp"
+#include "ctol/control/controller.hpp"
+#include "ctol/control/gain_fit.hpp"
+#include "ctol/control/integral_tracking_controller.hpp"
+#include "ctol/control/tracking_controller.hpp"
+
+#include "ctol/inversion/collocation_inversion.hpp"
+#include "ctol/inversion/preview_inversion.hpp"
+#include "ctol/inversion/stable_inversion.hpp"
+
+#include "ctol/controllers/controller_registry.hpp"
+#include "ctol/controllers/feedforward_reference.hpp"
+
+#include "ctol/simulation/integrator_registry.hpp"
+#include "ctol/simulation/ode_integrator.hpp"
+#include "ctol/simulation/simulation.hpp"
+
+#include "ctol/analysis/flight_quantities.hpp"
+#include "ctol/analysis/robust_stability.hpp"
+#include "ctol/analysis/run_ending.hpp"
+#include "ctol/analysis/specification.hpp"
+
 #include "ctol/scenario/design_context.hpp"
 #include "ctol/scenario/flight.hpp"
 #include "ctol/scenario/run.hpp"
 #include "ctol/scenario/scenario.hpp"
-#include "ctol/scoreboard/scoreboard.hpp"
-#include "ctol/simulation/integrator_registry.hpp"
-#include "ctol/simulation/ode_integrator.hpp"
-#include "ctol/simulation/simulation.hpp"
+
+#include "ctol/sweep/case_random.hpp"
+#include "ctol/sweep/option_values.hpp"
+#include "ctol/sweep/run_class.hpp"
+#include "ctol/sweep/shard.hpp"
+#include "ctol/sweep/study_integrator.hpp"
+#include "ctol/sweep/sweep.hpp"
+#include "ctol/sweep/sweep_case.hpp"
+#include "ctol/sweep/sweep_merge.hpp"
+#include "ctol/sweep/sweep_results.hpp"
+#include "ctol/sweep/sweep_run.hpp"
+#include "ctol/sweep/sweep_study.hpp"
+
 #include "ctol/studies/envelope_study.hpp"
 #include "ctol/studies/preview_study.hpp"
 #include "ctol/studies/robustness_study.hpp"
 #include "ctol/studies/turbulence_study.hpp"
-#include "ctol/sweep/sweep.hpp"
+
+#include "ctol/scoreboard/scoreboard.hpp"

@@ -15,6 +15,7 @@
 #include "ctol/model/aircraft.hpp"
 #include "ctol/model/plant.hpp"
 #include "ctol/model/trim.hpp"
+#include "ctol/reference/manoeuvre_limits.hpp"
 #include "ctol/sweep/sweep.hpp"
 
 namespace ctol {
@@ -42,11 +43,9 @@ struct EnvelopeSettings {
   std::string inversion = "picard";
 };
 
-// The ranges the study accepts: heights in (0, 1e5] m (about where the atmosphere ends, as every
-// program caps --height), durations in (0, 1e4] s and a tail in [0, 1e4] s (the longest
-// manoeuvre a program runs). InputError beyond them.
-inline constexpr double kMaxEnvelopeHeightM = 1e5;
-inline constexpr double kMaxEnvelopeDurationS = 1e4;
+// The ranges the study accepts are those of every manoeuvre (reference/manoeuvre_limits.hpp):
+// heights in (0, kMaxHeightM] m, durations in (0, kMaxDurationS] s and a tail in
+// [0, kMaxDurationS] s. InputError beyond them.
 
 // The tiny grid of the smoke test: 2 x 2, H 50-100 m, T 20-30 s.
 EnvelopeSettings envelope_smoke_settings();
@@ -80,7 +79,7 @@ class EnvelopeStudy final : public SweepStudy {
   std::string name() const override { return "envelope"; }
   nlohmann::json settings() const override;
   std::size_t case_count() const override;
-  nlohmann::json run_case(std::size_t index) const override;
+  nlohmann::json compute_row(std::size_t index) const override;
   std::string table_file() const override { return "cells.csv"; }
   std::string table(const std::vector<nlohmann::json>& rows) const override;
   // Cells per class for every run; per duration, the largest height below which every cell is
