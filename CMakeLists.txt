@@ -23,6 +23,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)  # the scoreboard program's command line (scoreboard_main)
 
 # Warnings and sanitizers for the suite's own targets only, never passed on to a consumer.
 add_library(ctol_warnings INTERFACE)
@@ -65,7 +66,7 @@ target_include_directories(ctol_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SO
 # The public headers use Eigen and nlohmann/json_fwd.hpp; fmt and SUNDIALS stay in the sources.
 target_link_libraries(ctol_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt $<BUILD_INTERFACE:ctol_warnings>
+  PRIVATE fmt::fmt CLI11::CLI11 $<BUILD_INTERFACE:ctol_warnings>
           SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
@@ -132,7 +133,6 @@ if(NOT CTOL_BUILD_SUITE)
 endif()
 
 # ==== the suite: experiments, tests, benchmarks (top level only) =============================
-find_package(CLI11 REQUIRED)
 find_package(Catch2 2 REQUIRED)
 
 # Headers every test or experiment translation unit parses; precompiled once per target (the
@@ -167,9 +167,12 @@ foreach(source ${CTOL_EXPERIMENT_SOURCES})
   list(APPEND CTOL_EXPERIMENTS ${name})
 endforeach()
 
-# The scoreboard (make scoreboard): every scenario with every registered controller.
+# The scoreboard (make scoreboard): every scenario with every registered controller. Its main()
+# is that of ctol::scoreboard_main, with the MPI ranks of ctol_sweep_mpi (--mpi) when MPI is found.
 add_executable(scoreboard ${CMAKE_CURRENT_SOURCE_DIR}/apps/scoreboard.cpp)
-target_link_libraries(scoreboard PRIVATE ctol_scoreboard_main ctol_warnings)
+target_link_libraries(scoreboard PRIVATE ctol_core ctol_warnings)
+target_compile_definitions(scoreboard PRIVATE
+                           CTOL_SCENARIO_FOLDER="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 target_compile_options(scoreboard PRIVATE ${CTOL_SUITE_OPTIMIZATION})
 
 # ---- tests ----------------------------------------------------------------------------------
@@ -356,6 +359,7 @@ if(MPI_CXX_FOUND)
   target_link_libraries(envelope PRIVATE ctol_sweep_mpi)
   target_link_libraries(robustness PRIVATE ctol_sweep_mpi)
   target_link_libraries(turbulence PRIVATE ctol_sweep_mpi)
+  target_link_libraries(scoreboard PRIVATE ctol_sweep_mpi)
   target_compile_definitions(ctol_test_objects PRIVATE CTOL_HAVE_MPI
                                                        CTOL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()

@@ -1,7 +1,7 @@
 // `build/merge --out DIR SHARD_DIR...`: combines the folders of a sweep run in shards
-// (envelope, robustness or turbulence with --shard I/N) into the files one unsharded run writes,
-// byte for byte. With --smoke it checks itself: a tiny envelope run whole and in two shards,
-// merged.
+// (envelope, robustness, turbulence or scoreboard with --shard I/N) into the files one unsharded
+// run writes, byte for byte (the scoreboard's CPU times are those of the shard that ran each cell).
+// With --smoke it checks itself: a tiny envelope run whole and in two shards, merged.
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -12,8 +12,10 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/exit_codes.hpp"
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/result_folder.hpp"
+#include "ctol/scoreboard/scoreboard_study.hpp"
 #include "ctol/studies/envelope_study.hpp"
 #include "ctol/studies/robustness_study.hpp"
 #include "ctol/studies/turbulence_study.hpp"
@@ -34,8 +36,9 @@ std::unique_ptr<SweepStudy> make_study(const std::string& name, const nlohmann::
   if (name == "turbulence") {
     return std::make_unique<TurbulenceStudy>(turbulence_settings_from_json(settings));
   }
-  throw InputError(
-      fmt::format("merge: unknown study '{}' (envelope, robustness, turbulence)", name));
+  if (name == "scoreboard") return ScoreboardStudy::from_settings(settings);
+  throw InputError(fmt::format(
+      "merge: unknown study '{}' (envelope, robustness, turbulence, scoreboard)", name));
 }
 
 // A file's bytes; metrics.json's without its provenance block, which names each run.
@@ -129,10 +132,10 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     print_error(e.what());
-    return 2;
+    return kBadCommandLine;
   } catch (const InputError& e) {
     print_error(e.what());
-    return 2;
+    return kBadCommandLine;
   }
   try {
     if (smoke) {
@@ -141,9 +144,9 @@ int main(int argc, char** argv) {
       merge_sweep_folders(shards, out, make_study);
       fmt::print("merge: {} shards merged into {}\n", shards.size(), out.string());
     }
-    return 0;
+    return kSucceeded;
   } catch (const std::exception& e) {
     print_error(e.what());
-    return 1;
+    return kRunFailed;
   }
 }

@@ -1,17 +1,21 @@
 // The scoreboard: its schema (every field, its type), a controller that throws gets its row and
-// the board goes on, and --verify agrees with a fresh file and names an edited number.
+// the board goes on, --verify agrees with a fresh file and names an edited number, and the board
+// in two shards merged (or over two MPI ranks) gives the files of one run.
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "ctol/results/provenance.hpp"
 #include "ctol/results/results_io.hpp"
 #include "ctol/scenario/scenario.hpp"
 #include "ctol/scoreboard/scoreboard.hpp"
+#include "ctol/scoreboard/scoreboard_study.hpp"
 #include "temporary_folder.hpp"
 
 using namespace ctol;
@@ -71,6 +75,87 @@ Scoreboard short_board(const TemporaryFolder& folder, std::vector<std::string> m
 int run(const std::string& command) {
   const int status = std::system((command + " > /dev/null 2>&1").c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The CPU times, which differ from run to run by nature, and the provenance block (which run,
+// when) taken out of a JSON document, wherever they are.
+json without_times(json document) {
+  if (document.is_object()) {
+    for (const char* key : {"cpu_time_s", "inversion_cpu_time_s", "provenance"}) {
+      document.erase(key);
+    }
+    for (auto& [key, value] : document.items()) value = without_times(value);
+  } else if (document.is_array()) {
+    for (json& value : document) value = without_times(value);
+  }
+  return document;
+}
+
+std::string text_of(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// A file of a board's result folder as two runs of the same cells must agree on it: the bytes,
+// but the CPU times (the CSV's column emptied) and the provenance.
+std::string board_file_without_times(const std::filesystem::path& path) {
+  const std::string text = text_of(path);
+  const std::string name = path.filename().string();
+  if (name == "results.json" || name == "metrics.json") {
+    return without_times(json::parse(text)).dump(2);
+  }
+  std::stringstream in(text);
+  std::string out;
+  if (name == "rows.jsonl") {
+    for (std::string line; std::getline(in, line);)
+      out += without_times(json::parse(line)).dump() + "\n";
+    return out;
+  }
+  if (name != "results.csv") return text;
+  const std::vector<std::string> columns = scoreboard_csv_columns();
+  const auto cpu = static_cast<std::size_t>(
+      std::find(columns.begin(), columns.end(), "cpu_time_s") - columns.begin());
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells(1);  // RFC 4180: a comma inside quotes is text
+    bool quoted = false;
+    for (const char c : line) {
+      if (c == '"') quoted = !quoted;
+      if (c == ',' && !quoted) {
+        cells.emplace_back();
+      } else {
+        cells.back() += c;
+      }
+    }
+    REQUIRE(cells.size() == columns.size());
+    cells[cpu].clear();
+    out += fmt::format("{}\n", fmt::join(cells, ","));
+  }
+  return out;
+}
+
+const char* const kBoardFiles[] = {"results.json",     "results.csv", "table.md",
+                                   "figure_cells.csv", "rows.jsonl",  "metrics.json"};
+
+void require_same_board_files(const std::filesystem::path& a, const std::filesystem::path& b) {
+  for (const char* file : kBoardFiles) {
+    INFO(a.string() << " vs " << b.string() << ": " << file);
+    REQUIRE(std::filesystem::exists(a / file));
+    REQUIRE(std::filesystem::exists(b / file));
+    CHECK(board_file_without_times(a / file) == board_file_without_times(b / file));
+  }
+}
+
+// Two short scenarios and three methods: six cells, each shard of two holding cells of both
+// scenarios. The command line of a board of them into `out`.
+std::string small_board_command(const TemporaryFolder& folder, const std::string& out) {
+  write_short_scenario(folder, "short_a", 2.0);
+  write_short_scenario(folder, "short_b", 2.5);
+  return fmt::format(
+      "{}/scoreboard --scenario-folder {} --methods feedback_only,feedforward_feedback,"
+      "naive_inversion --out {}",
+      CTOL_BINARY_DIR, folder.path().string(), (folder / out).string());
 }
 
 }  // namespace
@@ -233,3 +318,71 @@ TEST_CASE("run_scenario flies a scenario as a scoreboard cell does and keeps its
   CHECK(thrown.row.verdict == Verdict::controller_error);
   CHECK_FALSE(thrown.result);
 }
+
+TEST_CASE("the scoreboard in two shards, merged, gives the files of one run", "[scoreboard]") {
+  const TemporaryFolder folder;
+  const std::string whole = small_board_command(folder, "whole");
+  REQUIRE(run(whole + " --threads 2") == 0);
+  REQUIRE(run(small_board_command(folder, "shard0") + " --shard 0/2") == 0);
+  REQUIRE(run(small_board_command(folder, "shard1") + " --shard 1/2 --threads 1") == 0);
+  CHECK(read_json(folder / "shard0" / "results.json")["rows"].size() == 3);
+  const std::string merge =
+      fmt::format("{}/merge --out {}", CTOL_BINARY_DIR, (folder / "merged").string());
+  // One shard alone is not the board.
+  CHECK(run(fmt::format("{} {}", merge, (folder / "shard0").string())) == 1);
+  REQUIRE(run(fmt::format("{} {} {}", merge, (folder / "shard1").string(),
+                          (folder / "shard0").string())) == 0);
+  require_same_board_files(folder / "whole", folder / "merged");
+  // A merged row keeps the CPU times of the shard that ran its cell: cells 0, 2 and 4 ran in
+  // shard 0, whose first cell is of short_a and its fourth of short_b.
+  const json merged = read_json(folder / "merged" / "results.json");
+  const json shard0 = read_json(folder / "shard0" / "results.json");
+  const json shard1 = read_json(folder / "shard1" / "results.json");
+  REQUIRE(merged["rows"].size() == 6);
+  for (std::size_t i = 0; i < 6; ++i) {
+    const json& from = (i % 2 == 0 ? shard0 : shard1)["rows"][i / 2];
+    CHECK(merged["rows"][i]["cpu_time_s"] == from["cpu_time_s"]);
+  }
+  CHECK(merged["inversion_cpu_time_s"][0] == shard0["inversion_cpu_time_s"][0]);
+  CHECK(merged["inversion_cpu_time_s"][1] == shard1["inversion_cpu_time_s"][1]);
+  // The merged board is a board: its rows re-run alike.
+  CHECK(run(fmt::format("{}/scoreboard --verify {}", CTOL_BINARY_DIR,
+                        (folder / "merged" / "results.json").string())) == 0);
+  // A shard past the count is a bad command line.
+  CHECK(run(small_board_command(folder, "bad") + " --shard 2/2") == 2);
+}
+
+TEST_CASE("the scoreboard study's rows make the files from rows alone", "[scoreboard]") {
+  const TemporaryFolder folder;
+  write_short_scenario(folder, "short_fig6", 2.0);
+  ScoreboardOptions options;
+  options.scenario_folder = folder.path();
+  options.methods = {"feedback_only", "naive_inversion"};
+  const ScoreboardStudy study(options);
+  REQUIRE(study.case_count() == 2);
+  const std::vector<json> rows = {study.run_case(0), study.run_case(1)};
+  CHECK(rows[1]["index"] == 1);
+  CHECK(rows[0]["inversion_cpu_time_s"] == rows[1]["inversion_cpu_time_s"]);  // computed once
+  const std::unique_ptr<ScoreboardStudy> recorded =
+      ScoreboardStudy::from_settings(study.settings());
+  CHECK(fingerprint(*recorded) == fingerprint(study));
+  CHECK(recorded->table(rows) == study.table(rows));
+  CHECK_THROWS_AS(recorded->run_case(0), Error);
+  // A row of another cell is not read as this one's.
+  std::vector<json> swapped = {rows[1]};
+  swapped[0]["index"] = 0;
+  CHECK_THROWS_AS(study.table(swapped), InputError);
+}
+
+#ifdef CTOL_HAVE_MPI
+TEST_CASE("the scoreboard over 2 MPI ranks gives the files of one thread", "[scoreboard][mpi]") {
+  const TemporaryFolder folder;
+  REQUIRE(run(small_board_command(folder, "threads") + " --threads 1") == 0);
+  // As root mpirun needs to be told twice; two slots on a machine that may report fewer; leak
+  // checks of a sanitizer build would flag OpenMPI's own allocations.
+  REQUIRE(run(fmt::format("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+                          "ASAN_OPTIONS=detect_leaks=0 {} --oversubscribe -np 2 {} --mpi",
+                          CTOL_MPIEXEC, small_board_command(folder, "mpi"))) == 0);
+  require_same_board_files(folder / "threads", folder / "mpi");
+}
+#endif

@@ -6,6 +6,7 @@
 
 #include "ctol/foundation/enum_names.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/exit_codes.hpp"
 #include "ctol/foundation/parameters.hpp"
 #include "ctol/foundation/registry.hpp"
 #include "ctol/results/provenance.hpp"
@@ -51,3 +52,5 @@
 #include "ctol/studies/robustness_study.hpp"
 #include "ctol/studies/turbulence_study.hpp"
 #include "ctol/scoreboard/scoreboard.hpp"
+#include "ctol/scoreboard/scoreboard_program.hpp"
+#include "ctol/scoreboard/scoreboard_study.hpp"

@@ -1,16 +1,12 @@
 // The scoreboard's runs: every scenario x method, each row holding what happened, whatever it
 // was. The shared part of a scenario (the file, its specification, the stable inversion along
-// its command) is prepared once, then the cells run on a pool of threads.
+// its command) is prepared once; the cells run on the sweep engine (scoreboard_study.hpp).
 #include "ctol/scoreboard/scoreboard.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <ctime>
 #include <exception>
-#include <mutex>
-#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -20,7 +16,11 @@
 #include "ctol/foundation/errors.hpp"
 #include "ctol/foundation/parameters.hpp"
 #include "ctol/reference/terrain_command.hpp"
+#include "ctol/results/results_io.hpp"
 #include "ctol/scenario/scenario.hpp"
+#include "ctol/scoreboard/scoreboard_study.hpp"
+#include "ctol/sweep/sweep.hpp"
+#include "scoreboard_cell.hpp"
 
 namespace ctol {
 namespace {
@@ -35,30 +35,10 @@ double thread_cpu_seconds() {
   return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
 }
 
-// Runs body(i) for i in [0, n) on `threads` threads; body never throws.
-void parallel_for(std::size_t n, unsigned threads, const std::function<void(std::size_t)>& body) {
-  std::atomic<std::size_t> next{0};
-  const auto work = [&] {
-    for (std::size_t i = next++; i < n; i = next++) body(i);
-  };
-  const unsigned count = static_cast<unsigned>(std::min<std::size_t>(std::max(1u, threads), n));
-  std::vector<std::thread> pool;
-  for (unsigned k = 1; k < count; ++k) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-}
+}  // namespace
 
-// What every run of one scenario shares.
-struct PreparedScenario {
-  Scenario scenario;
-  Specification spec;
-  std::shared_ptr<const BoundedPitchReference> feedforward;  // null when the inversion failed
-  std::exception_ptr inversion_failure;                      // its error then
-  double inversion_cpu_time_s = 0.0;
-};
+namespace detail {
 
-// Reads the file and its specification (InputError for either), and a specification that the
-// scenario's run could not be judged by.
 PreparedScenario prepared_from(Scenario scenario) {
   const std::filesystem::path file = scenario.file;
   PreparedScenario p{std::move(scenario), {}, {}, nullptr, 0.0};
@@ -79,8 +59,6 @@ PreparedScenario read_prepared(const std::filesystem::path& file) {
   return prepared_from(read_scenario_file(file));
 }
 
-// The stable inversion along the command, shared by the methods that feed it forward and by an
-// exact start. Its failure is not the scenario's: it is the row of each method that needs it.
 void compute_feedforward(PreparedScenario& p) {
   const double start = thread_cpu_seconds();
   try {
@@ -91,6 +69,12 @@ void compute_feedforward(PreparedScenario& p) {
   }
   p.inversion_cpu_time_s = thread_cpu_seconds() - start;
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::PreparedScenario;
 
 DesignContext design_context(const PreparedScenario& p) {
   const Scenario& s = p.scenario;
@@ -175,11 +159,12 @@ void set_evaluation(ScoreboardRow& row, const SpecificationEvaluation& evaluatio
   }
 }
 
-// One cell: design, start, run, judge. Whatever throws ends up in the row. The samples flown
-// go to `kept` when given.
+}  // namespace
+
+namespace detail {
+
 ScoreboardRow run_cell(const PreparedScenario& p, const std::string& method,
-                       const ControllerFactory& make,
-                       std::optional<SimulationResult>* kept = nullptr) {
+                       const ControllerFactory& make, std::optional<SimulationResult>* kept) {
   ScoreboardRow row;
   row.scenario = p.scenario.name;
   row.method = method;
@@ -259,19 +244,7 @@ std::vector<std::filesystem::path> chosen_files(const std::filesystem::path& fol
   return chosen;
 }
 
-std::vector<PreparedScenario> prepare_all(const std::vector<std::filesystem::path>& files,
-                                          unsigned threads) {
-  std::vector<PreparedScenario> prepared;
-  for (const std::filesystem::path& file : files) prepared.push_back(read_prepared(file));
-  parallel_for(prepared.size(), threads, [&](std::size_t i) { compute_feedforward(prepared[i]); });
-  return prepared;
-}
-
-unsigned thread_count(unsigned requested) {
-  return requested ? requested : std::max(1u, std::thread::hardware_concurrency());
-}
-
-}  // namespace
+}  // namespace detail
 
 std::vector<std::filesystem::path> scenario_files(const std::filesystem::path& folder) {
   std::error_code error;
@@ -292,40 +265,22 @@ std::vector<std::filesystem::path> scenario_files(const std::filesystem::path& f
 }
 
 Scoreboard run_scoreboard(const ScoreboardOptions& options) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  Scoreboard board;
-  board.scenario_folder = std::filesystem::absolute(options.scenario_folder).lexically_normal();
-  board.methods = chosen_methods(options.methods);
-  const std::vector<std::filesystem::path> files =
-      chosen_files(options.scenario_folder, options.scenarios);
-  const unsigned threads = thread_count(options.threads);
-  const std::vector<PreparedScenario> prepared = prepare_all(files, threads);
-  for (const PreparedScenario& p : prepared) {
-    board.scenarios.push_back(p.scenario.name);
-    board.inversion_cpu_time_s.push_back(p.inversion_cpu_time_s);
-  }
-  const std::size_t total = prepared.size() * board.methods.size();
-  board.rows.resize(total);
-  std::mutex progress_mutex;
-  std::size_t done = 0;
-  parallel_for(total, threads, [&](std::size_t i) {
-    const PreparedScenario& p = prepared[i / board.methods.size()];
-    board.rows[i] = run_cell(p, board.methods[i % board.methods.size()]);
-    const std::lock_guard lock(progress_mutex);
-    ++done;
-    if (options.progress) options.progress(done, total, board.rows[i]);
-  });
-  board.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const ScoreboardStudy study(options);
+  SweepOptions sweep;
+  sweep.threads = options.threads;
+  sweep.progress = false;  // options.progress says what the caller wants to show
+  const SweepRows rows = run_sweep(study, sweep);
+  Scoreboard board = study.board(rows.rows);
+  board.wall_time_s = rows.wall_s;
   return board;
 }
 
 ScoreboardRow run_scoreboard_cell(const std::filesystem::path& scenario_file,
                                   const std::string& method) {
   ControllerRegistry::instance().find(method);
-  PreparedScenario p = read_prepared(scenario_file);
-  compute_feedforward(p);
-  return run_cell(p, method);
+  detail::PreparedScenario p = detail::read_prepared(scenario_file);
+  detail::compute_feedforward(p);
+  return detail::run_cell(p, method);
 }
 
 ScenarioRun run_scenario(const Scenario& scenario, const std::string& method,
@@ -339,10 +294,10 @@ ScenarioRun run_scenario(const Scenario& scenario, const std::string& method,
 
 ScenarioRun run_scenario(const Scenario& scenario, const std::string& method,
                          const ControllerFactory& make) {
-  PreparedScenario p = prepared_from(scenario);
-  compute_feedforward(p);
+  detail::PreparedScenario p = detail::prepared_from(scenario);
+  detail::compute_feedforward(p);
   ScenarioRun run;
-  run.row = run_cell(p, method, make, &run.result);
+  run.row = detail::run_cell(p, method, make, &run.result);
   run.inversion_cpu_time_s = p.inversion_cpu_time_s;
   return run;
 }
@@ -350,18 +305,21 @@ ScenarioRun run_scenario(const Scenario& scenario, const std::string& method,
 nlohmann::json to_json(const Scoreboard& board) {
   nlohmann::json rows = nlohmann::json::array();
   for (const ScoreboardRow& row : board.rows) rows.push_back(to_json(row));
+  nlohmann::json inversion_times = nlohmann::json::array();
+  for (const double t : board.inversion_cpu_time_s) inversion_times.push_back(number_or_null(t));
   return {{"schema", "ctol-scoreboard"},
           {"schema_version", kScoreboardSchemaVersion},
           {"scenario_folder", board.scenario_folder.string()},
           {"scenarios", board.scenarios},
           {"methods", board.methods},
-          {"inversion_cpu_time_s", board.inversion_cpu_time_s},
+          {"inversion_cpu_time_s", std::move(inversion_times)},
           {"rows", std::move(rows)}};
 }
 
-std::vector<ScoreboardDifference> verify_scoreboard(
-    const nlohmann::json& results, const std::filesystem::path& scenario_folder, double tolerance,
-    unsigned threads, const std::function<void(std::size_t, std::size_t)>& progress) {
+namespace {
+
+// A results document of this schema version, else InputError.
+void check_results_document(const nlohmann::json& results) {
   if (!results.is_object() || results.value("schema", "") != "ctol-scoreboard" ||
       results.value("schema_version", 0) != kScoreboardSchemaVersion || !results.contains("rows") ||
       !results["rows"].is_array()) {
@@ -370,31 +328,41 @@ std::vector<ScoreboardDifference> verify_scoreboard(
                     "schema_version and rows expected)",
                     kScoreboardSchemaVersion));
   }
+}
+
+// The index of `name` in `names`, appended when absent.
+std::size_t index_in(std::vector<std::string>& names, const std::string& name) {
+  const auto at = std::find(names.begin(), names.end(), name);
+  if (at != names.end()) return static_cast<std::size_t>(at - names.begin());
+  names.push_back(name);
+  return names.size() - 1;
+}
+
+}  // namespace
+
+std::vector<ScoreboardDifference> verify_scoreboard(const nlohmann::json& results,
+                                                    const std::filesystem::path& scenario_folder,
+                                                    double tolerance, unsigned threads,
+                                                    bool progress_line) {
+  check_results_document(results);
   const std::filesystem::path folder =
       scenario_folder.empty() ? std::filesystem::path(results.value("scenario_folder", ""))
                               : scenario_folder;
   const nlohmann::json& rows = results["rows"];
   std::vector<ScoreboardRow> recorded;
-  std::vector<std::filesystem::path> files;  // each scenario once, in the order of the rows
+  std::vector<std::string> scenarios, methods;  // each once, in the order of the rows
+  std::vector<ScoreboardCell> cells;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     recorded.push_back(scoreboard_row_from_json(rows[i], fmt::format("rows[{}]", i)));
     ControllerRegistry::instance().find(recorded.back().method);  // InputError when unknown
-    const std::filesystem::path file = folder / (recorded.back().scenario + ".json");
-    if (std::find(files.begin(), files.end(), file) == files.end()) files.push_back(file);
+    cells.push_back(
+        {index_in(scenarios, recorded.back().scenario), index_in(methods, recorded.back().method)});
   }
-  const std::vector<PreparedScenario> prepared = prepare_all(files, thread_count(threads));
-  std::vector<ScoreboardRow> reruns(recorded.size());
-  std::mutex progress_mutex;
-  std::size_t done = 0;
-  parallel_for(recorded.size(), thread_count(threads), [&](std::size_t i) {
-    const auto where =
-        std::find(files.begin(), files.end(), folder / (recorded[i].scenario + ".json"));
-    reruns[i] =
-        run_cell(prepared[static_cast<std::size_t>(where - files.begin())], recorded[i].method);
-    const std::lock_guard lock(progress_mutex);
-    ++done;
-    if (progress) progress(done, recorded.size());
-  });
+  const ScoreboardStudy study(folder, scenarios, methods, cells);
+  SweepOptions sweep;
+  sweep.threads = threads;
+  sweep.progress = progress_line;
+  const std::vector<ScoreboardRow> reruns = study.board(run_sweep(study, sweep).rows).rows;
   std::vector<ScoreboardDifference> differences;
   for (std::size_t i = 0; i < recorded.size(); ++i) {
     for (ScoreboardDifference& d : scoreboard_row_differences(recorded[i], reruns[i], tolerance)) {

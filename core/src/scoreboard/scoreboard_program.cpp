@@ -1,193 +1,301 @@
-// The scoreboard program: its command line, the files it writes (through a ResultFolder,
-// committed whole), the progress line, and --verify. main() is in ctol::scoreboard_main, so the
-// suite's `scoreboard` and an outside project's program are this one function.
-#include <unistd.h>
+// The scoreboard program: its command line (CLI11), the run on the sweep engine (threads, a
+// shard, the restart file, MPI ranks when the program lends them), the files it commits, and
+// --verify. main() is in ctol::scoreboard_main, so the suite's `scoreboard` and an outside
+// project's program are this one function.
+#include "ctol/scoreboard/scoreboard_program.hpp"
 
-#include <cstdio>
-#include <fstream>
-#include <optional>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ctol/results/provenance.hpp"
+#include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/exit_codes.hpp"
 #include "ctol/results/result_folder.hpp"
 #include "ctol/results/results_io.hpp"
 #include "ctol/scoreboard/scoreboard.hpp"
+#include "ctol/scoreboard/scoreboard_study.hpp"
 
 namespace ctol {
 namespace {
 
-constexpr int kBadCommandLine = 2;
-constexpr int kRunFailed = 1;
+constexpr unsigned kMaxThreads = 256;
 
 struct CommandLine {
   std::filesystem::path scenario_folder;
   bool scenario_folder_given = false;  // --verify: else the folder the results file names
   std::filesystem::path out;
+  std::string scenarios_text, methods_text;  // comma-separated, as given
   std::vector<std::string> scenarios, methods;
-  std::optional<std::filesystem::path> verify;
+  std::filesystem::path verify;  // empty: run the board
   double tolerance = 1e-9;
   unsigned threads = 0;
+  std::string shard_text = "0/1";
+  Shard shard;
+  bool mpi = false;
+  bool pin = false;
   bool list_methods = false;
-  bool help = false;
 };
 
-// A command-line value refused: exit 2.
-struct UsageError {
-  std::string message;
-};
+// One line on stderr, whatever the message quotes.
+void print_error(std::string message) {
+  std::replace(message.begin(), message.end(), '\n', ' ');
+  fmt::print(stderr, "scoreboard: error: {}\n", message);
+}
 
-std::string usage(const std::filesystem::path& folder, const std::filesystem::path& out) {
-  return fmt::format(
-      "Usage: scoreboard [OPTIONS]\n"
-      "Every scenario file with every registered controller, judged by the scenario's\n"
-      "specification: results.csv, results.json (schema version {}), table.md and the figure's\n"
-      "cells (docs/scoreboard.md).\n\n"
-      "Options:\n"
-      "  --scenario-folder DIR  the scenario files (*.json) (default: {})\n"
-      "  --scenarios LIST       only these scenarios (file names without .json, comma-separated)\n"
-      "  --methods LIST         only these registered controllers (comma-separated)\n"
-      "  --list-methods         print every registered controller with its parameters, and exit\n"
-      "  --out DIR              result folder (default: {})\n"
-      "  --threads N            runs side by side (default: the machine's cores)\n"
-      "  --verify FILE          re-run every row of a results.json (its scenarios from the folder\n"
-      "                         it names, or --scenario-folder) and report each field that\n"
-      "                         differs (exit 1 when any does); writes nothing\n"
-      "  --tolerance X          --verify: relative difference allowed (default: 1e-09)\n"
-      "  -h, --help             print this and exit\n",
-      kScoreboardSchemaVersion, folder.string(), out.string());
+// The rank an MPI launcher gave this process (0 when none): before MPI_Init, only rank 0
+// reports a bad command line, which every rank sees alike.
+int launcher_rank() {
+  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"}) {
+    if (const char* value = std::getenv(name)) return std::atoi(value);
+  }
+  return 0;
 }
 
 std::vector<std::string> split_list(const std::string& option, const std::string& text) {
   std::vector<std::string> names;
   std::stringstream in(text);
   for (std::string name; std::getline(in, name, ',');) {
-    if (name.empty()) throw UsageError{option + ": an empty name in '" + text + "'"};
+    if (name.empty()) throw InputError(option + ": an empty name in '" + text + "'");
     if (std::find(names.begin(), names.end(), name) != names.end()) {
-      throw UsageError{fmt::format("{}: '{}' is listed twice", option, name)};
+      throw InputError(fmt::format("{}: '{}' is listed twice", option, name));
     }
     names.push_back(name);
   }
-  if (names.empty()) throw UsageError{option + ": the list is empty"};
+  if (names.empty()) throw InputError(option + ": the list is empty");
   return names;
 }
 
-double number_of(const std::string& option, const std::string& text, double low, double high) {
-  std::size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || !(value >= low && value <= high)) {
-    throw UsageError{fmt::format("{}: '{}' is not a number in [{}, {}]", option, text, low, high)};
-  }
-  return value;
+CLI::Validator count_in(std::uint64_t low, std::uint64_t high) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        try {
+          parse_count(text, low, high, "");
+          return {};
+        } catch (const InputError& e) {
+          return e.what();
+        }
+      },
+      fmt::format("INTEGER in [{}, {}]", low, high));
 }
 
-CommandLine parse(int argc, char** argv, CommandLine line) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string option = argv[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw UsageError{option + ": a value is needed"};
-      return argv[++i];
-    };
-    if (option == "-h" || option == "--help") {
-      line.help = true;
-    } else if (option == "--list-methods") {
-      line.list_methods = true;
-    } else if (option == "--scenario-folder") {
-      line.scenario_folder = value();
-      line.scenario_folder_given = true;
-    } else if (option == "--scenarios") {
-      line.scenarios = split_list(option, value());
-    } else if (option == "--methods") {
-      line.methods = split_list(option, value());
-    } else if (option == "--out") {
-      line.out = value();
-      if (line.out.empty()) throw UsageError{"--out: an empty path"};
-    } else if (option == "--threads") {
-      line.threads = static_cast<unsigned>(number_of(option, value(), 1, 256));
-    } else if (option == "--verify") {
-      line.verify = value();
-    } else if (option == "--tolerance") {
-      line.tolerance = number_of(option, value(), 0.0, 1.0);
+CLI::Validator number_in(double low, double high) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        errno = 0;
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size() || !(value >= low && value <= high)) {
+          return fmt::format("'{}' is not a number in [{:g}, {:g}]", text, low, high);
+        }
+        return {};
+      },
+      fmt::format("NUMBER in [{:g}, {:g}]", low, high));
+}
+
+const CLI::Validator kNotEmpty(
+    [](std::string& text) -> std::string { return text.empty() ? "an empty path" : ""; }, "");
+
+void add_options(CLI::App& app, CommandLine& line) {
+  app.add_option("--scenario-folder", line.scenario_folder, "the scenario files (*.json)")
+      ->type_name("DIR")
+      ->check(kNotEmpty)
+      ->capture_default_str();
+  app.add_option("--scenarios", line.scenarios_text,
+                 "only these scenarios (file names without .json, comma-separated)")
+      ->type_name("LIST");
+  app.add_option("--methods", line.methods_text,
+                 "only these registered controllers (comma-separated)")
+      ->type_name("LIST");
+  app.add_flag("--list-methods", line.list_methods,
+               "print every registered controller with its parameters, and exit");
+  app.add_option("--out", line.out, "result folder, replaced as a whole when the run succeeds")
+      ->type_name("DIR")
+      ->check(kNotEmpty)
+      ->capture_default_str();
+  app.add_option("--threads", line.threads,
+                 "runs side by side (default: the machine's cores; with --mpi: 1 per rank)")
+      ->check(count_in(1, kMaxThreads));
+  app.add_option("--shard", line.shard_text,
+                 "run only the cells with index = I (mod N), e.g. 0/2; merge the shard folders "
+                 "with build/merge")
+      ->capture_default_str();
+  app.add_flag("--pin", line.pin, "bind worker thread i to CPU i (mpirun binds its ranks alike)");
+  app.add_flag("--mpi", line.mpi,
+               "spread the cells over MPI ranks (mpirun -np N ...); rank 0 writes the results");
+  app.add_option("--verify", line.verify,
+                 "re-run every row of a results.json (its scenarios from the folder it names, or "
+                 "--scenario-folder) and report each field that differs (exit 1 when any does); "
+                 "writes nothing")
+      ->type_name("FILE")
+      ->check(kNotEmpty);
+  app.add_option("--tolerance", line.tolerance, "--verify: relative difference allowed")
+      ->check(number_in(0.0, 1.0))
+      ->capture_default_str();
+}
+
+// "--shard V" becomes "--shard=V", so that a value such as -1/2 reaches the shard check instead
+// of being read as an option.
+std::vector<std::string> joined_arguments(int argc, char** argv) {
+  std::vector<std::string> args;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--shard" && i + 1 < argc) {
+      args.push_back(a + "=" + argv[++i]);
     } else {
-      throw UsageError{"unknown option '" + option + "' (--help lists them)"};
+      args.push_back(a);
     }
   }
-  return line;
+  return args;
 }
 
-// Names that are not registered are a bad command line, found before any work.
-void check_methods(const std::vector<std::string>& methods) {
-  for (const std::string& name : methods) {
+// What the options mean together; InputError (a bad command line) for what they cannot.
+void check_command_line(const CLI::App& app, CommandLine& line, bool have_ranks) {
+  line.scenario_folder_given = app.count("--scenario-folder") > 0;
+  if (app.count("--scenarios") > 0) line.scenarios = split_list("--scenarios", line.scenarios_text);
+  if (app.count("--methods") > 0) line.methods = split_list("--methods", line.methods_text);
+  // Names that are not registered are a bad command line, found before any work.
+  for (const std::string& name : line.methods) {
     if (!ControllerRegistry::instance().contains(name)) {
-      throw UsageError{fmt::format("--methods: unknown method '{}' (known: {})", name,
-                                   detail::join_names(ControllerRegistry::instance().names()))};
+      throw InputError(fmt::format("--methods: unknown method '{}' (known: {})", name,
+                                   detail::join_names(ControllerRegistry::instance().names())));
     }
+  }
+  line.shard = parse_shard(line.shard_text);
+  if (line.mpi && !have_ranks) {
+    throw InputError(
+        "--mpi: this program was built without MPI (the suite's build/scoreboard has it "
+        "when OpenMPI was found at configure time)");
+  }
+  if (!line.verify.empty() && (line.mpi || app.count("--shard") > 0)) {
+    throw InputError("--verify runs on threads: no --shard or --mpi");
   }
 }
 
-// "[12/35] fig6 x feedback_only: pass", rewritten in place; only on a terminal.
-class ProgressLine {
- public:
-  ProgressLine() : on_terminal_(isatty(STDERR_FILENO) == 1) {}
-  void show(const std::string& text) {
-    if (!on_terminal_) return;
-    std::fprintf(stderr, "\r\033[K%s", text.c_str());
-    std::fflush(stderr);
+// Parses the command line. nullopt: go on. Otherwise the exit code: 0 after --help, 2 after a bad
+// command line, which is reported as one line on stderr.
+std::optional<int> parse(int argc, char** argv, CommandLine& line, bool have_ranks) {
+  CLI::App app{fmt::format("Every scenario file with every registered controller, judged by the "
+                           "scenario's specification: results.csv, results.json (schema version "
+                           "{}), table.md and the figure's cells (docs/scoreboard.md).",
+                           kScoreboardSchemaVersion),
+               "scoreboard"};
+  add_options(app, line);
+  std::vector<std::string> args = joined_arguments(argc, argv);
+  std::vector<char*> pointers;
+  for (std::string& a : args) pointers.push_back(a.data());
+  try {
+    app.parse(static_cast<int>(pointers.size()), pointers.data());
+    check_command_line(app, line, have_ranks);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    if (launcher_rank() == 0) print_error(e.what());
+    return kBadCommandLine;
+  } catch (const InputError& e) {
+    if (launcher_rank() == 0) print_error(e.what());
+    return kBadCommandLine;
   }
-  ~ProgressLine() {
-    if (on_terminal_) std::fprintf(stderr, "\r\033[K");
+  return std::nullopt;
+}
+
+// What a run needs before its work: on the rank that writes, a --out that can become a result
+// folder and no restart file of a run already committed there; the study on every rank. The
+// error's text when any of it fails.
+std::string prepare_board(bool writer, const CommandLine& line,
+                          std::unique_ptr<ScoreboardStudy>& study, SweepOptions& options) {
+  try {
+    options.partial_file = sweep_partial_file(line.out);
+    if (writer) {
+      check_result_folder_target(line.out);  // a bad --out fails before the work
+      remove_committed_partial_file(line.out);
+    }
+    ScoreboardOptions board;
+    board.scenario_folder = line.scenario_folder;
+    board.scenarios = line.scenarios;
+    board.methods = line.methods;
+    study = std::make_unique<ScoreboardStudy>(board);
+    return {};
+  } catch (const std::exception& e) {
+    return e.what();
   }
+}
 
- private:
-  bool on_terminal_;
-};
-
-int run_board(const CommandLine& line) {
-  check_result_folder_target(line.out);
-  ScoreboardOptions options;
-  options.scenario_folder = line.scenario_folder;
-  options.scenarios = line.scenarios;
-  options.methods = line.methods;
-  options.threads = line.threads;
-  ProgressLine progress;
-  options.progress = [&](std::size_t done, std::size_t total, const ScoreboardRow& row) {
-    progress.show(fmt::format("scoreboard: [{}/{}] {} x {}: {}", done, total, row.scenario,
-                              row.method, to_string(row.verdict)));
-  };
-  const Scoreboard board = run_scoreboard(options);
-  ResultFolder folder(line.out, "scoreboard");
-  // The provenance block says which commit, build and machine made the board (docs/report.md).
-  write_json(folder.file("results.json"), with_provenance(to_json(board)));
-  write_file_atomically(folder.file("results.csv"), scoreboard_csv(board.rows));
-  write_file_atomically(folder.file("table.md"), scoreboard_markdown(board.rows));
-  write_file_atomically(folder.file("figure_cells.csv"), scoreboard_figure_data(board.rows));
-  folder.commit();
+void print_board(const CommandLine& line, const ScoreboardStudy& study, const SweepRows& rows) {
+  const Scoreboard board = study.board(rows.rows);
   double cpu = 0.0;
   for (const ScoreboardRow& row : board.rows) cpu += row.cpu_time_s;
   fmt::print("{}\n", scoreboard_markdown(board.rows));
+  const std::string shard =
+      line.shard.count > 1 ? fmt::format(" of shard {}", to_string(line.shard)) : "";
+  const std::string resumed =
+      rows.resumed > 0 ? fmt::format(" ({} resumed from the partial file)", rows.resumed) : "";
   fmt::print(
-      "scoreboard: {} scenarios x {} methods = {} runs in {:.1f} s wall, {:.1f} s CPU in "
-      "the runs; results in {}\n",
-      board.scenarios.size(), board.methods.size(), board.rows.size(), board.wall_time_s, cpu,
+      "scoreboard: {} scenarios x {} methods: {} runs{}{} on {} {}{} in {:.1f} s wall, {:.1f} s "
+      "CPU in the runs; results in {}\n",
+      board.scenarios.size(), board.methods.size(), board.rows.size(), shard, resumed, rows.workers,
+      rows.workers == 1 ? "thread" : "threads", line.mpi ? " over MPI ranks" : "", rows.wall_s, cpu,
       line.out.string());
-  return 0;
+}
+
+void commit_and_report(const CommandLine& line, const ScoreboardStudy& study, const SweepRows& rows,
+                       const std::filesystem::path& partial_file) {
+  if (rows.dropped > 0) {
+    fmt::print(stderr,
+               "scoreboard: {} lines of {} were no row of this run and were dropped; their cells "
+               "ran again\n",
+               rows.dropped, partial_file.string());
+  }
+  commit_sweep_results(study, line.shard, rows.rows, line.out, partial_file);
+  print_board(line, study, rows);
+}
+
+// The board on threads, or on the ranks `start_ranks` gives with --mpi (rank 0 writes). An
+// error of the setup on any rank ends every rank, with one line from the lowest such rank.
+int run_board(int argc, char** argv, const CommandLine& line,
+              const ScoreboardRanksFactory& start_ranks) {
+  bool quiet = false;  // MPI ranks other than 0 leave the talking to rank 0
+  try {
+    SweepOptions options;
+    options.threads = line.threads;
+    options.shard = line.shard;
+    options.pin_threads = line.pin;
+    std::unique_ptr<ScoreboardRanks> ranks;
+    if (line.mpi) {
+      ranks = start_ranks(argc, argv);
+      quiet = ranks->rank() != 0;
+    }
+    std::unique_ptr<ScoreboardStudy> study;
+    const std::string setup_error = prepare_board(!quiet, line, study, options);
+    if (ranks) {
+      const int failing = ranks->first_failing_rank(!setup_error.empty());
+      if (failing >= 0) {
+        if (failing == ranks->rank()) print_error(setup_error);
+        return kRunFailed;
+      }
+    } else if (!setup_error.empty()) {
+      print_error(setup_error);
+      return kRunFailed;
+    }
+    const std::optional<SweepRows> rows =
+        ranks ? ranks->run(*study, options) : run_sweep(*study, options);
+    if (rows) commit_and_report(line, *study, *rows, options.partial_file);
+    return kSucceeded;
+  } catch (const std::exception& e) {
+    if (!quiet) print_error(e.what());
+    return kRunFailed;
+  }
 }
 
 int run_verify(const CommandLine& line) {
-  const nlohmann::json results = read_json(*line.verify);
-  ProgressLine progress;
+  const nlohmann::json results = read_json(line.verify);
   const std::vector<ScoreboardDifference> differences = verify_scoreboard(
       results, line.scenario_folder_given ? line.scenario_folder : std::filesystem::path(),
-      line.tolerance, line.threads, [&](std::size_t done, std::size_t total) {
-        progress.show(fmt::format("scoreboard --verify: [{}/{}]", done, total));
-      });
+      line.tolerance, line.threads, true);
   for (const ScoreboardDifference& d : differences) {
     fmt::print("differs: {} x {}: {}: recorded {}, re-run {}\n", d.scenario, d.method, d.field,
                d.recorded, d.rerun);
@@ -195,12 +303,12 @@ int run_verify(const CommandLine& line) {
   const std::size_t rows = results["rows"].size();
   if (!differences.empty()) {
     fmt::print("scoreboard --verify: {} field(s) differ in {} rows of {}\n", differences.size(),
-               rows, line.verify->string());
+               rows, line.verify.string());
     return kRunFailed;
   }
   fmt::print("scoreboard --verify: all {} rows of {} agree (relative tolerance {})\n", rows,
-             line.verify->string(), line.tolerance);
-  return 0;
+             line.verify.string(), line.tolerance);
+  return kSucceeded;
 }
 
 // The default result folder: results/scoreboard beside the program (build/results/scoreboard
@@ -215,33 +323,29 @@ std::filesystem::path default_out() {
 }  // namespace
 
 int scoreboard_main(int argc, char** argv, const std::filesystem::path& default_scenario_folder) {
+  return scoreboard_main(argc, argv, default_scenario_folder, {});
+}
+
+int scoreboard_main(int argc, char** argv, const std::filesystem::path& default_scenario_folder,
+                    const ScoreboardRanksFactory& start_ranks) {
   remove_staging_on_termination_signals();
   CommandLine line;
   line.scenario_folder = default_scenario_folder;
   line.out = default_out();
-  try {
-    line = parse(argc, argv, line);
-    check_methods(line.methods);
-  } catch (const UsageError& e) {
-    fmt::print(stderr, "scoreboard: error: {}\n", e.message);
-    return kBadCommandLine;
+  if (const std::optional<int> code = parse(argc, argv, line, static_cast<bool>(start_ranks))) {
+    return *code;
   }
-  if (line.help) {
-    fmt::print("{}", usage(default_scenario_folder, default_out()));
-    return 0;
-  }
-  try {
-    if (line.list_methods) {
+  if (line.list_methods || !line.verify.empty()) {
+    try {
+      if (!line.list_methods) return run_verify(line);
       fmt::print("{}", describe_registry(ControllerRegistry::instance()));
-      return 0;
+      return kSucceeded;
+    } catch (const std::exception& e) {
+      print_error(e.what());
+      return kRunFailed;
     }
-    return line.verify ? run_verify(line) : run_board(line);
-  } catch (const std::exception& e) {
-    std::string message = e.what();
-    std::replace(message.begin(), message.end(), '\n', ' ');
-    fmt::print(stderr, "scoreboard: error: {}\n", message);
-    return kRunFailed;
   }
+  return run_board(argc, argv, line, start_ranks);
 }
 
 }  // namespace ctol

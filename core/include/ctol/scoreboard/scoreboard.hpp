@@ -93,7 +93,7 @@ struct ScoreboardOptions {
   std::filesystem::path scenario_folder;
   std::vector<std::string> scenarios;  // names to run (empty: every file of the folder)
   std::vector<std::string> methods;    // registered controllers (empty: every one)
-  unsigned threads = 0;                // 0: the machine's cores
+  unsigned threads = 0;                // of the sweep engine; 0: the machine's cores
   // Called after each finished row with the number done and the total (from one thread at a
   // time).
   std::function<void(std::size_t done, std::size_t total, const ScoreboardRow& row)> progress;
@@ -110,7 +110,8 @@ struct Scoreboard {
 };
 
 // Reads every scenario (a bad file, an unknown scenario or method name: InputError before any
-// run), then runs every scenario x method. Never throws for a run: its row holds what happened.
+// run), then runs every scenario x method as a ScoreboardStudy on the sweep engine's threads
+// (scoreboard_study.hpp). Never throws for a run: its row holds what happened.
 Scoreboard run_scoreboard(const ScoreboardOptions& options);
 // results.json: {"schema", "schema_version", "scenario_folder", "scenarios", "methods",
 // "inversion_cpu_time_s", "rows"}.
@@ -161,10 +162,11 @@ std::vector<ScoreboardDifference> scoreboard_row_differences(const ScoreboardRow
 // the folder the document names when empty) and returns the differences. InputError for a
 // document that is not a scoreboard of this schema version, a row that is not of the schema, an
 // unknown method or scenario.
+// The re-runs go on `threads` threads of the sweep engine (0: the machine's cores), with its
+// progress line on stderr when `progress_line` and stderr is a terminal.
 std::vector<ScoreboardDifference> verify_scoreboard(
     const nlohmann::json& results, const std::filesystem::path& scenario_folder = {},
-    double tolerance = 1e-9, unsigned threads = 0,
-    const std::function<void(std::size_t done, std::size_t total)>& progress = {});
+    double tolerance = 1e-9, unsigned threads = 0, bool progress_line = false);
 
 // The scoreboard program (the main() of ctol::scoreboard_main): --help shows its options.
 // `default_scenario_folder` is where it looks for scenarios without --scenario-folder.
