@@ -374,6 +374,38 @@ TEST_CASE("the scoreboard study's rows make the files from rows alone", "[scoreb
   CHECK_THROWS_AS(study.table(swapped), InputError);
 }
 
+TEST_CASE("a scoreboard run resumes the cells of its restart file", "[scoreboard]") {
+  const TemporaryFolder folder;
+  REQUIRE(run(small_board_command(folder, "first") + " --threads 1") == 0);
+  const json metrics = read_json(folder / "first" / "metrics.json");
+  std::vector<std::string> lines;
+  std::ifstream rows(folder / "first" / "rows.jsonl");
+  for (std::string line; std::getline(rows, line);) lines.push_back(line);
+  REQUIRE(lines.size() == 6);
+  // Cells 0 and 3 done, and a row of cell 0 under the index of cell 1, which is no row of cell 1.
+  json misplaced = json::parse(lines[0]);
+  misplaced["index"] = 1;
+  std::ofstream(folder / "second.partial.jsonl")
+      << json{{"ctol_sweep", 1},
+              {"study", "scoreboard"},
+              {"fingerprint", metrics["sweep"]["fingerprint"]},
+              {"shard", "0/1"},
+              {"cases", 6}}
+             .dump()
+      << "\n"
+      << lines[0] << "\n"
+      << misplaced.dump() << "\n"
+      << lines[3] << "\n";
+  REQUIRE(run(small_board_command(folder, "second") + " --threads 1") == 0);
+  CHECK(!std::filesystem::exists(folder / "second.partial.jsonl"));
+  require_same_board_files(folder / "first", folder / "second");
+  // The resumed rows are the file's, CPU times and all.
+  const json first = read_json(folder / "first" / "results.json");
+  const json second = read_json(folder / "second" / "results.json");
+  CHECK(second["rows"][0]["cpu_time_s"] == first["rows"][0]["cpu_time_s"]);
+  CHECK(second["rows"][3]["cpu_time_s"] == first["rows"][3]["cpu_time_s"]);
+}
+
 #ifdef CTOL_HAVE_MPI
 TEST_CASE("the scoreboard over 2 MPI ranks gives the files of one thread", "[scoreboard][mpi]") {
   const TemporaryFolder folder;
