@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Derives the coefficients of verner7's free interpolant (OdeInterpolant::free) and prints them
-as the C++ table `free_dense` of core/src/simulation/ode_verner.cpp.
+as the C++ table `free_dense` of core/src/simulation/verner7_tableau.hpp.
 
 The pair's own 11 stage values of a step (its 10 stages and f at the new point) admit a continuous
 extension y(t + x h) = y + h sum_p x^(p+1) sum_i free_dense[p][i] k_i of order 5, but none of
@@ -15,8 +15,8 @@ objective hardly sees, to coefficients of 1e10). Coefficients within 1e-9 of a w
 (zero among them: the solver's noise about the values the conditions fix) are rounded to it
 before the conditions are checked.
 
-Reads the tableau from ode_verner.cpp. Needs NumPy (python3-numpy). Run:
-  scripts/derive_verner_free_interpolant.py [path/to/ode_verner.cpp]
+Reads the tableau from verner7_tableau.hpp. Needs NumPy (python3-numpy). Run:
+  scripts/derive_verner_free_interpolant.py [path/to/verner7_tableau.hpp]
 """
 import re
 import sys
@@ -76,7 +76,7 @@ def sigma(t):
 
 def main():
     path = Path(sys.argv[1] if len(sys.argv) > 1 else
-                Path(__file__).resolve().parent.parent / "core/src/simulation/ode_verner.cpp")
+                Path(__file__).resolve().parent.parent / "core/src/simulation/verner7_tableau.hpp")
     source = path.read_text()
     a_rows = table(source, "a")
     A = np.zeros((16, 16))

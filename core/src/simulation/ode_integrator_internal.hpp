@@ -1,6 +1,7 @@
 // What the integrators behind integrate_ode share (private to core/src/simulation): the segments
 // between breakpoints, the checks of f's values, and the failure messages. The drivers:
-// ode_sundials.cpp (CVODE and ARKODE), ode_dop853.cpp and ode_verner.cpp.
+// ode_sundials.cpp (CVODE and ARKODE), and explicit_runge_kutta.hpp for ode_dop853.cpp and
+// ode_verner.cpp.
 #pragma once
 
 #include <algorithm>
