@@ -1,11 +1,16 @@
 // Noncausal stable inversion (Picard) of the internal dynamics (41)-(42).
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
 #include "ctol/foundation/errors.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/model/control_transform.hpp"
 
 using namespace ctol;
 
@@ -227,4 +232,53 @@ TEST_CASE("stable inversion: F at prepared points equals F node by node, bit for
   CHECK_THROWS_WITH(
       (*hard.at_points(at, {+1}))(std::vector<double>{0.0227}, std::vector<double>{0.0}, values),
       direct);
+}
+
+TEST_CASE("stable inversion: F at prepared points is the model's control transform, bit for bit",
+          "[stable_inversion]") {
+  // The prepared points repeat the transform's expressions (stable_inversion.cpp,
+  // CommandPathEvaluation); a change of an operand's order there changes some roundings, which
+  // thousands of states show. Each model takes one of its code paths: the derived equations, and
+  // the printed (13)'s terms (a42_sign leaves the transform derived but on the slips' path).
+  const auto command = std::make_shared<const NoeManeuver>();
+  const std::vector<double> breaks = command->breakpoints();
+  std::vector<double> t;
+  std::vector<int> side;
+  for (double time = -5.0; time <= 125.0; time += 0.0625) {
+    t.push_back(time);
+    side.push_back(+1);
+  }
+  for (double b : breaks) {
+    t.insert(t.end(), {b, b});
+    side.insert(side.end(), {-1, +1});
+  }
+  std::vector<double> theta(t.size()), theta_dot(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    theta[i] = 0.0227 + 0.08 * std::sin(1.7 * static_cast<double>(i));
+    theta_dot[i] = 0.15 * std::cos(2.3 * static_cast<double>(i));
+  }
+  for (const char* slips : {"", "thrust_13", "k2_13", "thrust_13,k2_13", "a42_sign"}) {
+    ScaledModel model = scale(dc8_default());
+    const std::string list = slips;
+    model.slips.thrust_13 = list.find("thrust_13") != std::string::npos;
+    model.slips.k2_13 = list.find("k2_13") != std::string::npos;
+    model.slips.a42_sign = list.find("a42_sign") != std::string::npos;
+    const InternalDynamics dynamics(model, command, 130.0);
+    std::vector<double> out;
+    (*dynamics.at_points(t, side))(theta, theta_dot, out);
+    REQUIRE(out.size() == t.size());
+    std::size_t differing = 0, first = 0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const double at =
+          side[i] < 0 ? std::nextafter(t[i], -std::numeric_limits<double>::infinity()) : t[i];
+      const CommandPoint c = scaled(command->at(at), model.g);
+      State s;
+      s << c.x, c.x_dot, c.z, c.z_dot, theta[i], theta_dot[i];
+      const double u_m = transform_controls(model, s, {c.x_ddot, c.z_ddot}).u_m;
+      if (out[i] != u_m && differing++ == 0) first = i;
+    }
+    INFO("slips \"" << list << "\": " << differing << " of " << t.size()
+                    << " points differ, the first at t = " << t[first]);
+    CHECK(differing == 0);
+  }
 }

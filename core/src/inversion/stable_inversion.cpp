@@ -207,7 +207,13 @@ class PrintedQuadraticEvaluation final : public SaddleDynamics::PointEvaluation 
 // and the speed terms of the lift (9). Each term below is the expression of thrust_quadratic,
 // physical_thrust_root, lift_without_controls and transform_controls (control_transform.hpp,
 // dynamics.hpp) with its operands in the same order, so every rounding is the same and the
-// values are those of InternalDynamics::operator() bit for bit (the tests compare them).
+// values are those of InternalDynamics::operator() bit for bit.
+// It is a copy because the model's transform takes one point per call, rebuilding the terms that
+// depend on t alone, and may throw at each point: its calls keep the compiler from running the
+// points side by side. Through transform_controls at flight paths prepared per point (as
+// PrintedQuadraticEvaluation does), the inversion of BM_StableInversionNoe takes twice as long.
+// tests/test_stable_inversion.cpp compares the copy with transform_controls on thousands of
+// states for each of its code paths, bit for bit: a change of one operand's order shows there.
 class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
  public:
   CommandPathEvaluation(const InternalDynamics& dynamics, std::vector<double> t,
