@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "ctol/foundation/exit_codes.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/model/aircraft.hpp"
 #include "ctol/model/equation_slips.hpp"
@@ -20,9 +21,10 @@
 
 namespace ctol::experiments {
 
-// Exit codes: 0 success, 1 a failed run (error, failed health check), 2 a bad command line.
-inline constexpr int kRunFailed = 1;
-inline constexpr int kBadCommandLine = 2;
+// The suite's exit codes (0 success, 1 a failed run, 2 a bad command line), one definition.
+using ctol::kBadCommandLine;
+using ctol::kRunFailed;
+using ctol::kSucceeded;
 
 struct CommonOptions {
   std::string aircraft_file;  // empty: the built-in DC-8 set

@@ -78,8 +78,7 @@ int main(int argc, char** argv) {
       ->check(experiments::number_in(kMinTurbulenceHeightM, kMaxTurbulenceHeightM))
       ->capture_default_str();
   std::string only_case;
-  app.add_option("--only-case", only_case, "re-run case K alone and print its row")
-      ->check(experiments::count_in(0, kMaxStudyCases - 1));
+  experiments::add_only_case_option(app, only_case);
   if (const auto code = experiments::parse_sweep_command_line(argc, argv, app, sweep)) {
     return *code;
   }

@@ -72,7 +72,7 @@ RunResult run(py::handle scenario_value, const std::string& method, py::object p
     const ControllerFactory make = controller_factory(controller);
     const std::string name = controller_name(controller);
     const py::gil_scoped_release release;
-    flown = run_scenario(scenario, name, make);
+    flown = run_scenario(scenario, RunController{name, make});
   } else {
     const nlohmann::json p =
         parameters.is_none() ? nlohmann::json::object() : json_of(parameters, "parameters");

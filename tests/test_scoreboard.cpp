@@ -310,10 +310,11 @@ TEST_CASE("run_scenario flies a scenario as a scoreboard cell does and keeps its
                   ParameterError);
   // A factory's controller that throws in flight gets its row, with no samples.
   const ScenarioRun thrown =
-      run_scenario(read_scenario_file(file), "mine", [](const DesignContext& c) {
-        return std::make_unique<ThrowsInFlight>(
-            make_controller("feedback_only", c, json::object()));
-      });
+      run_scenario(read_scenario_file(file),
+                   RunController{"mine", [](const DesignContext& c) {
+                                   return std::make_unique<ThrowsInFlight>(
+                                       make_controller("feedback_only", c, json::object()));
+                                 }});
   CHECK(thrown.row.method == "mine");
   CHECK(thrown.row.verdict == Verdict::controller_error);
   CHECK_FALSE(thrown.result);
@@ -360,14 +361,14 @@ TEST_CASE("the scoreboard study's rows make the files from rows alone", "[scoreb
   options.methods = {"feedback_only", "naive_inversion"};
   const ScoreboardStudy study(options);
   REQUIRE(study.case_count() == 2);
-  const std::vector<json> rows = {study.run_case(0), study.run_case(1)};
+  const std::vector<json> rows = {study.compute_row(0), study.compute_row(1)};
   CHECK(rows[1]["index"] == 1);
   CHECK(rows[0]["inversion_cpu_time_s"] == rows[1]["inversion_cpu_time_s"]);  // computed once
   const std::unique_ptr<ScoreboardStudy> recorded =
       ScoreboardStudy::from_settings(study.settings());
   CHECK(fingerprint(*recorded) == fingerprint(study));
   CHECK(recorded->table(rows) == study.table(rows));
-  CHECK_THROWS_AS(recorded->run_case(0), Error);
+  CHECK_THROWS_AS(recorded->compute_row(0), Error);
   // A row of another cell is not read as this one's.
   std::vector<json> swapped = {rows[1]};
   swapped[0]["index"] = 0;

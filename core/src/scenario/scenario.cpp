@@ -16,6 +16,8 @@
 #include "ctol/model/trim.hpp"
 #include "ctol/model/turbulence.hpp"
 #include "ctol/reference/command_registry.hpp"
+#include "ctol/reference/manoeuvre_limits.hpp"
+#include "ctol/results/input_file_limits.hpp"
 #include "ctol/results/results_io.hpp"
 #include "ctol/simulation/integrator_registry.hpp"
 
@@ -25,7 +27,6 @@ namespace {
 using nlohmann::json;
 
 constexpr double kDegree = std::numbers::pi / 180.0;
-constexpr double kMaxDurationS = 1e4;  // 1e6 output rows at the 0.01 s step
 
 // The top-level fields: all required but the description.
 const std::vector<std::string>& top_level_keys() {
@@ -370,10 +371,9 @@ Scenario scenario_in_code(const std::string& name, const AircraftData& aircraft,
 }
 
 json read_scenario_document(const std::filesystem::path& file) {
-  constexpr std::size_t kMaxBytes = std::size_t{1} << 20;  // a scenario is about 1 kB
   std::string text;
   try {  // a regular file only, opened without blocking (a FIFO is refused, not waited for)
-    text = read_regular_file(file, kMaxBytes, "scenario file");
+    text = read_regular_file(file, kMaxInputFileBytes, "scenario file");
   } catch (const InputError& e) {
     throw ScenarioError(file.string(), "(top level)", e.what());
   }

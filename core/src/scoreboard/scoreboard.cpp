@@ -40,18 +40,9 @@ double thread_cpu_seconds() {
 namespace detail {
 
 PreparedScenario prepared_from(Scenario scenario) {
-  const std::filesystem::path file = scenario.file;
-  PreparedScenario p{std::move(scenario), {}, {}, nullptr, 0.0};
-  const std::string where = fmt::format("scenario file '{}': spec", file.string());
-  p.spec = specification_from_json(*p.scenario.spec, where);
-  if (p.spec.settled_error && p.spec.settled_error->after_s > p.scenario.duration_s) {
-    throw InputError(fmt::format("{}.settled_error.after_s = {} s: the run ends at {} s", where,
-                                 p.spec.settled_error->after_s, p.scenario.duration_s));
-  }
-  if (p.spec.height_above_ground_m &&
-      !dynamic_cast<const TerrainCommand*>(p.scenario.command.get())) {
-    throw InputError(where + ".height_above_ground_m: the command has no ground (not terrain)");
-  }
+  PreparedScenario p;
+  p.scenario = std::make_shared<const Scenario>(std::move(scenario));
+  p.spec = run_specification(*p.scenario);
   return p;
 }
 
@@ -60,14 +51,7 @@ PreparedScenario read_prepared(const std::filesystem::path& file) {
 }
 
 void compute_feedforward(PreparedScenario& p) {
-  const double start = thread_cpu_seconds();
-  try {
-    p.feedforward = feedforward_reference(design_model(p.scenario), p.scenario.command,
-                                          design_airspeed_mps(p.scenario));
-  } catch (const InversionError&) {
-    p.inversion_failure = std::current_exception();
-  }
-  p.inversion_cpu_time_s = thread_cpu_seconds() - start;
+  p.feedforward = scenario_feedforward(*p.scenario);
 }
 
 }  // namespace detail
@@ -75,40 +59,6 @@ void compute_feedforward(PreparedScenario& p) {
 namespace {
 
 using detail::PreparedScenario;
-
-DesignContext design_context(const PreparedScenario& p) {
-  const Scenario& s = p.scenario;
-  DesignContext context{.design_model = design_model(s),
-                        .command = s.command,
-                        .airspeed_mps = design_airspeed_mps(s)};
-  if (s.initial_state == InitialStateKind::trim) {
-    context.start_trim = trim_level_flight(scale(s.flown_aircraft), start_airspeed_mps(s));
-  }
-  if (s.actuators.mode != ActuatorMode::ideal) context.limits = s.actuators.limits;
-  context.feedforward = p.feedforward;
-  return context;
-}
-
-// The class of an exception thrown while a controller was designed or flown.
-Verdict verdict_of_exception(const std::exception_ptr& error, std::string& message) {
-  try {
-    std::rethrow_exception(error);
-  } catch (const InversionError& e) {
-    message = e.what();
-    return Verdict::inversion_failed;
-  } catch (const SimulationError& e) {
-    message = e.what();
-    return verdict_of(e.kind());
-  } catch (const TransformError& e) {
-    message = e.what();
-    return Verdict::transform_infeasible;
-  } catch (const std::exception& e) {
-    message = e.what();
-  } catch (...) {
-    message = "an exception that is not a std::exception";
-  }
-  return Verdict::controller_error;
-}
 
 // What the row reports of the flight besides the specification's margins.
 void add_flight_figures(ScoreboardRow& row, const SimulationResult& result, const Plant& plant) {
@@ -163,49 +113,32 @@ void set_evaluation(ScoreboardRow& row, const SpecificationEvaluation& evaluatio
 
 namespace detail {
 
-ScoreboardRow run_cell(const PreparedScenario& p, const std::string& method,
-                       const ControllerFactory& make, std::optional<SimulationResult>* kept) {
+ScoreboardRow run_cell(const PreparedScenario& p, const RunController& controller,
+                       std::optional<SimulationResult>* kept) {
   ScoreboardRow row;
-  row.scenario = p.scenario.name;
-  row.method = method;
+  row.scenario = p.scenario->name;
+  row.method = controller.name;
   const double start = thread_cpu_seconds();
-  const Plant plant = flown_plant(p.scenario);
-  std::optional<SimulationResult> result;
-  try {
-    const std::unique_ptr<Controller> controller = make(design_context(p));
-    if (p.scenario.initial_state == InitialStateKind::exact_start && !p.feedforward) {
-      std::rethrow_exception(p.inversion_failure);  // the start is the inversion's
-    }
-    const State x0 = initial_state(p.scenario, p.feedforward.get());
-    SimulationOptions options = simulation_options(p.scenario);
-    options.stop_at_failure = true;
-    result = simulate_closed_loop(plant, *controller, x0, options);
-    set_evaluation(row, evaluate(p.spec, *result, plant, *p.scenario.command));
-  } catch (...) {
-    std::string message;
-    const Verdict verdict = verdict_of_exception(std::current_exception(), message);
-    set_evaluation(row, evaluation_without_run(verdict, message));
-  }
-  if (result) {
+  Flight flight = fly(Run{p.scenario, controller}, p.spec, p.feedforward);
+  set_evaluation(row, flight.evaluation);
+  if (flight.result) {
     try {
-      add_flight_figures(row, *result, plant);
+      add_flight_figures(row, *flight.result, flight.plant);
     } catch (const std::exception& e) {  // a sample at zero speed: the run says so already
       if (row.message.empty()) row.message = e.what();
     }
-    if (!result->failure) {  // a run that stopped early has no statistics
-      row.steps = result->statistics.steps;
-      row.rhs_evaluations = result->statistics.rhs_evaluations;
+    if (!flight.result->failure) {  // a run that stopped early has no statistics
+      row.steps = flight.result->statistics.steps;
+      row.rhs_evaluations = flight.result->statistics.rhs_evaluations;
     }
   }
   row.cpu_time_s = thread_cpu_seconds() - start;
-  if (kept) *kept = std::move(result);
+  if (kept) *kept = std::move(flight.result);
   return row;
 }
 
 ScoreboardRow run_cell(const PreparedScenario& p, const std::string& method) {
-  return run_cell(p, method, [&](const DesignContext& context) {
-    return make_controller(method, context, nlohmann::json::object());
-  });
+  return run_cell(p, registered_controller(method));
 }
 
 std::vector<std::string> chosen_methods(const std::vector<std::string>& requested) {
@@ -285,20 +218,15 @@ ScoreboardRow run_scoreboard_cell(const std::filesystem::path& scenario_file,
 
 ScenarioRun run_scenario(const Scenario& scenario, const std::string& method,
                          const nlohmann::json& parameters) {
-  checked_parameters(parameters, ControllerRegistry::instance().find(method).parameters,
-                     "parameters");
-  return run_scenario(scenario, method, [&](const DesignContext& context) {
-    return make_controller(method, context, parameters);
-  });
+  return run_scenario(scenario, registered_controller(method, parameters));
 }
 
-ScenarioRun run_scenario(const Scenario& scenario, const std::string& method,
-                         const ControllerFactory& make) {
+ScenarioRun run_scenario(const Scenario& scenario, const RunController& controller) {
   detail::PreparedScenario p = detail::prepared_from(scenario);
   detail::compute_feedforward(p);
   ScenarioRun run;
-  run.row = detail::run_cell(p, method, make, &run.result);
-  run.inversion_cpu_time_s = p.inversion_cpu_time_s;
+  run.row = detail::run_cell(p, controller, &run.result);
+  run.inversion_cpu_time_s = p.feedforward.cpu_time_s;
   return run;
 }
 

@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "ctol/analysis/specification.hpp"
+#include "ctol/scenario/flight.hpp"
+#include "ctol/scenario/run.hpp"
 #include "ctol/scenario/scenario.hpp"
 #include "ctol/scoreboard/scoreboard.hpp"
 
@@ -17,11 +19,9 @@ namespace ctol::detail {
 
 // What every run of one scenario shares.
 struct PreparedScenario {
-  Scenario scenario;
+  std::shared_ptr<const Scenario> scenario;
   Specification spec;
-  std::shared_ptr<const BoundedPitchReference> feedforward;  // null when the inversion failed
-  std::exception_ptr inversion_failure;                      // its error then
-  double inversion_cpu_time_s = 0.0;
+  ScenarioFeedforward feedforward;  // computed by compute_feedforward
 };
 
 // Reads the file and its specification (InputError for either), and a specification that the
@@ -33,10 +33,9 @@ PreparedScenario read_prepared(const std::filesystem::path& file);
 // exact start. Its failure is not the scenario's: it is the row of each method that needs it.
 void compute_feedforward(PreparedScenario& p);
 
-// One cell: design, start, run, judge. Whatever throws ends up in the row. The samples flown
-// go to `kept` when given.
-ScoreboardRow run_cell(const PreparedScenario& p, const std::string& method,
-                       const ControllerFactory& make,
+// One cell: the run flown and judged (fly, flight.hpp), and the row's figures of the flight.
+// Whatever throws ends up in the row. The samples flown go to `kept` when given.
+ScoreboardRow run_cell(const PreparedScenario& p, const RunController& controller,
                        std::optional<SimulationResult>* kept = nullptr);
 // The same with the registered `method` and no parameters.
 ScoreboardRow run_cell(const PreparedScenario& p, const std::string& method);

@@ -125,7 +125,7 @@ void ScoreboardStudy::read_scenarios(const std::vector<std::filesystem::path>& f
   for (const std::filesystem::path& file : files) {
     auto shared = std::make_unique<SharedScenario>();
     shared->prepared = detail::read_prepared(file);
-    scenarios_.push_back(shared->prepared.scenario.name);
+    scenarios_.push_back(shared->prepared.scenario->name);
     fingerprints_.push_back(file_fingerprint(file));
     shared_.push_back(std::move(shared));
   }
@@ -162,7 +162,7 @@ json ScoreboardStudy::settings() const {
   return s;
 }
 
-json ScoreboardStudy::run_case(std::size_t index) const {
+json ScoreboardStudy::compute_row(std::size_t index) const {
   if (shared_.empty()) {
     throw Error("scoreboard: a study made from recorded settings makes files, it runs no case");
   }
@@ -172,7 +172,7 @@ json ScoreboardStudy::run_case(std::size_t index) const {
   const ScoreboardRow row = detail::run_cell(shared.prepared, methods_[cell.method]);
   json j = to_json(row);
   j["index"] = index;
-  j["inversion_cpu_time_s"] = shared.prepared.inversion_cpu_time_s;
+  j["inversion_cpu_time_s"] = shared.prepared.feedforward.cpu_time_s;
   if (progress_->report) {
     const std::lock_guard lock(progress_->mutex);
     progress_->report(++progress_->done, cells_.size(), row);

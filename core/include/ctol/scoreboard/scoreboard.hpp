@@ -24,6 +24,7 @@
 
 #include "ctol/analysis/specification.hpp"
 #include "ctol/controllers/controller_registry.hpp"
+#include "ctol/scenario/run.hpp"
 
 namespace ctol {
 
@@ -123,9 +124,6 @@ ScoreboardRow run_scoreboard_cell(const std::filesystem::path& scenario_file,
 
 // ---- one scenario flown once, with its trajectory (what the Python module's run() calls) ------
 
-// Builds the controller of a run in the scenario's design context.
-using ControllerFactory = std::function<std::unique_ptr<Controller>(const DesignContext&)>;
-
 // A cell of the scoreboard with the samples it flew.
 struct ScenarioRun {
   ScoreboardRow row;
@@ -142,9 +140,8 @@ struct ScenarioRun {
 // the run: the row holds what happened.
 ScenarioRun run_scenario(const Scenario& scenario, const std::string& method,
                          const nlohmann::json& parameters);
-// The same with the controller `make` builds; `method` names it in the row.
-ScenarioRun run_scenario(const Scenario& scenario, const std::string& method,
-                         const ControllerFactory& make);
+// The same with `controller` (a registered one, or a factory of outside code and its row's name).
+ScenarioRun run_scenario(const Scenario& scenario, const RunController& controller);
 
 // A field of a row that a re-run gave differently.
 struct ScoreboardDifference {

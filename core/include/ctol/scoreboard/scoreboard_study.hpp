@@ -49,7 +49,7 @@ class ScoreboardStudy final : public SweepStudy {
   // are every scenario x method, "cells" ([scenario, method] index pairs).
   nlohmann::json settings() const override;
   std::size_t case_count() const override { return cells_.size(); }
-  nlohmann::json run_case(std::size_t index) const override;
+  nlohmann::json compute_row(std::size_t index) const override;
   std::string table_file() const override { return "results.csv"; }
   std::string table(const std::vector<nlohmann::json>& rows) const override;
   // {"rows", "verdicts": {verdict: count}}.
