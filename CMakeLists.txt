@@ -272,13 +272,19 @@ endif()
 foreach(name ${CTOL_EXPERIMENTS})
   add_test(NAME smoke.${name}
            COMMAND ${name} --smoke --out ${PROJECT_BINARY_DIR}/smoke/${name})
+  set_tests_properties(smoke.${name} PROPERTIES FIXTURES_SETUP ctol_smoke_runs)
 endforeach()
 
 # The whole scoreboard runs in seconds: it runs in full, and its board is re-run and compared.
 add_test(NAME smoke.scoreboard COMMAND scoreboard --out ${PROJECT_BINARY_DIR}/smoke/scoreboard)
 add_test(NAME smoke.scoreboard.verify
          COMMAND scoreboard --verify ${PROJECT_BINARY_DIR}/smoke/scoreboard/results.json)
-set_tests_properties(smoke.scoreboard PROPERTIES FIXTURES_SETUP ctol_scoreboard_smoke)
+set_tests_properties(smoke.scoreboard PROPERTIES FIXTURES_SETUP "ctol_scoreboard_smoke;ctol_smoke_runs")
+# Every metrics.json of every program's smoke run carries its provenance block.
+add_test(NAME smoke.provenance
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_provenance_blocks.py
+                 ${PROJECT_BINARY_DIR}/smoke ${CTOL_EXPERIMENTS} scoreboard)
+set_tests_properties(smoke.provenance PROPERTIES FIXTURES_REQUIRED ctol_smoke_runs)
 set_tests_properties(smoke.scoreboard.verify PROPERTIES FIXTURES_REQUIRED ctol_scoreboard_smoke)
 
 # The core as others use it: install it into a folder of the build tree, then configure, build and

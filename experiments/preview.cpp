@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ctol/results/provenance.hpp"
 #include "ctol/results/result_folder.hpp"
 #include "ctol/results/results_io.hpp"
 #include "ctol/studies/preview_study.hpp"
@@ -97,12 +98,12 @@ int main(int argc, char** argv) {
     for (const json& row : rows.rows) lines += row.dump() + "\n";
     write_text(folder.file("rows.jsonl"), lines);
     write_text(folder.file("table.md"), study.markdown(summary));
-    write_json(folder.file("metrics.json"), {{"study", study.name()},
-                                             {"settings", study.settings()},
-                                             {"summary", summary},
-                                             {"workers", rows.workers},
-                                             {"wall_s", rows.wall_s},
-                                             {"cpu_s", rows.cpu_s}});
+    write_json(folder.file("metrics.json"), with_provenance({{"study", study.name()},
+                                                             {"settings", study.settings()},
+                                                             {"summary", summary},
+                                                             {"workers", rows.workers},
+                                                             {"wall_s", rows.wall_s},
+                                                             {"cpu_s", rows.cpu_s}}));
     folder.commit();
     fmt::print("preview: {} cases on {} threads: {:.1f} s wall, {:.1f} s CPU\n", rows.rows.size(),
                rows.workers, rows.wall_s, rows.cpu_s);

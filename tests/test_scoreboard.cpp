@@ -47,10 +47,18 @@ class ThrowsInFlight final : public Controller {
 
 }  // namespace
 
-CTOL_REGISTER_CONTROLLER("test_throws_in_design", make_throwing_design);
-CTOL_REGISTER_CONTROLLER("test_throws_in_flight", [](const DesignContext& c, const json&) {
-  return std::make_unique<ThrowsInFlight>(make_controller("feedback_only", c, json::object()));
-});
+CTOL_REGISTER(ControllerRegistry, {.name = "test_throws_in_design",
+                                   .summary = "throws in its design",
+                                   .make = make_throwing_design,
+                                   .rank = 1000});
+CTOL_REGISTER(ControllerRegistry, {.name = "test_throws_in_flight",
+                                   .summary = "feedback only, throwing after 1 s of flight",
+                                   .make =
+                                       [](const DesignContext& c, const json&) {
+                                         return std::make_unique<ThrowsInFlight>(
+                                             make_controller("feedback_only", c, json::object()));
+                                       },
+                                   .rank = 1000});
 
 namespace {
 

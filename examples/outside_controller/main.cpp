@@ -14,6 +14,7 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
+#include <ctol/controllers/controller_registry.hpp>
 #include <ctol/linalg/care.hpp>
 #include <ctol/model/dynamics.hpp>
 #include <ctol/model/trim.hpp>
@@ -100,7 +101,9 @@ class LqrAutopilot final : public ctol::StaticController {
 
 }  // namespace
 
-CTOL_REGISTER_CONTROLLER("lqr_autopilot",
-                         [](const ctol::DesignContext& context, const nlohmann::json&) {
-                           return std::make_unique<LqrAutopilot>(context);
-                         });
+CTOL_REGISTER(ctol::ControllerRegistry,
+              {.name = "lqr_autopilot",
+               .summary = "LQR on the full state about the design speed's trim, no transform",
+               .make = [](const ctol::DesignContext& context, const nlohmann::json&) {
+                 return std::make_unique<LqrAutopilot>(context);
+               }});

@@ -3,8 +3,10 @@
 // A run that throws or diverges gets its class and message in its row; the board goes on.
 //
 // A controller of an outside project enters the board with one statement in its own source,
+// as every built-in one does (controller_registry.hpp),
 //
-//   CTOL_REGISTER_CONTROLLER("my_lqr", make_my_lqr);
+//   CTOL_REGISTER(ctol::ControllerRegistry, {.name = "my_lqr", .summary = "...",
+//                                            .make = make_my_lqr});
 //
 // where make_my_lqr(const DesignContext&, const nlohmann::json& parameters) returns a
 // std::unique_ptr<Controller>, and by linking ctol::scoreboard_main, whose main() is the
@@ -184,13 +186,3 @@ namespace ctol::detail {
     set_default_scenario_folder(CTOL_SCENARIO_FOLDER);
 }
 #endif
-
-// Registers the factory (DesignContext, json parameters -> unique_ptr<Controller>; a function
-// or a lambda) as the controller `controller_name`, with no parameters, beside the built-in ones.
-#define CTOL_REGISTER_CONTROLLER(controller_name, ...)                             \
-  CTOL_REGISTER(::ctol::ControllerRegistry,                                        \
-                {.name = (controller_name),                                        \
-                 .summary = "a controller registered by CTOL_REGISTER_CONTROLLER", \
-                 .parameters = {},                                                 \
-                 .make = (__VA_ARGS__),                                            \
-                 .rank = 1000})
