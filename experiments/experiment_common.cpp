@@ -41,16 +41,8 @@ std::string one_line(std::string message) {
 }
 
 CLI::Validator count_in(std::uint64_t low, std::uint64_t high) {
-  return CLI::Validator(
-      [=](std::string& text) -> std::string {
-        try {
-          parse_count(text, low, high, "");
-          return {};
-        } catch (const InputError& e) {
-          return e.what();
-        }
-      },
-      fmt::format("INTEGER in [{}, {}]", low, high));
+  return CLI::Validator([=](std::string& text) { return count_problem(text, low, high); },
+                        fmt::format("INTEGER in [{}, {}]", low, high));
 }
 
 void add_common_options(CLI::App& app, CommonOptions& options, const std::string& name) {

@@ -55,21 +55,6 @@ inline CLI::Option* add_only_case_option(CLI::App& app, std::string& case_text) 
       ->check(count_in(0, kMaxStudyCases - 1));
 }
 
-// "--shard V" becomes "--shard=V", so that a value such as -1/2 reaches the shard check instead
-// of being read as an option.
-inline std::vector<std::string> joined_arguments(int argc, char** argv) {
-  std::vector<std::string> args;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--shard" && i + 1 < argc) {
-      args.push_back(a + "=" + argv[++i]);
-    } else {
-      args.push_back(a);
-    }
-  }
-  return args;
-}
-
 inline void print_error(const std::string& name, const std::string& what) {
   fmt::print(stderr, "{}: error: {}\n", name, one_line(what));
 }
@@ -88,7 +73,7 @@ inline int launcher_rank() {
 // --shard or --threads), which is reported as one line on stderr.
 inline std::optional<int> parse_sweep_command_line(int argc, char** argv, CLI::App& app,
                                                    SweepCommandLine& sweep) {
-  std::vector<std::string> args = joined_arguments(argc, argv);
+  std::vector<std::string> args = joined_shard_arguments(argc, argv);
   std::vector<char*> pointers;
   for (std::string& a : args) pointers.push_back(a.data());
   try {

@@ -71,16 +71,8 @@ std::vector<std::string> split_list(const std::string& option, const std::string
 }
 
 CLI::Validator count_in(std::uint64_t low, std::uint64_t high) {
-  return CLI::Validator(
-      [=](std::string& text) -> std::string {
-        try {
-          parse_count(text, low, high, "");
-          return {};
-        } catch (const InputError& e) {
-          return e.what();
-        }
-      },
-      fmt::format("INTEGER in [{}, {}]", low, high));
+  return CLI::Validator([=](std::string& text) { return count_problem(text, low, high); },
+                        fmt::format("INTEGER in [{}, {}]", low, high));
 }
 
 CLI::Validator number_in(double low, double high) {
@@ -138,21 +130,6 @@ void add_options(CLI::App& app, CommandLine& line) {
       ->capture_default_str();
 }
 
-// "--shard V" becomes "--shard=V", so that a value such as -1/2 reaches the shard check instead
-// of being read as an option.
-std::vector<std::string> joined_arguments(int argc, char** argv) {
-  std::vector<std::string> args;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--shard" && i + 1 < argc) {
-      args.push_back(a + "=" + argv[++i]);
-    } else {
-      args.push_back(a);
-    }
-  }
-  return args;
-}
-
 // What the options mean together; InputError (a bad command line) for what they cannot.
 void check_command_line(const CLI::App& app, CommandLine& line, bool have_ranks) {
   line.scenario_folder_given = app.count("--scenario-folder") > 0;
@@ -185,7 +162,7 @@ std::optional<int> parse(int argc, char** argv, CommandLine& line, bool have_ran
                            kScoreboardSchemaVersion),
                "scoreboard"};
   add_options(app, line);
-  std::vector<std::string> args = joined_arguments(argc, argv);
+  std::vector<std::string> args = joined_shard_arguments(argc, argv);
   std::vector<char*> pointers;
   for (std::string& a : args) pointers.push_back(a.data());
   try {

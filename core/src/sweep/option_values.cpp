@@ -47,4 +47,26 @@ Shard parse_shard(std::string_view text) {
   return {static_cast<std::size_t>(index), static_cast<std::size_t>(count)};
 }
 
+std::string count_problem(std::string_view text, std::uint64_t low, std::uint64_t high) {
+  try {
+    parse_count(text, low, high, "");
+    return {};
+  } catch (const InputError& e) {
+    return e.what();
+  }
+}
+
+std::vector<std::string> joined_shard_arguments(int argc, char** argv) {
+  std::vector<std::string> args;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--shard" && i + 1 < argc) {
+      args.push_back(a + "=" + argv[++i]);
+    } else {
+      args.push_back(a);
+    }
+  }
+  return args;
+}
+
 }  // namespace ctol

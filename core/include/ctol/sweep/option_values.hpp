@@ -3,7 +3,9 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "ctol/sweep/shard.hpp"
 
@@ -19,5 +21,13 @@ std::uint64_t parse_count(std::string_view text, std::uint64_t low, std::uint64_
 // "I/N" with 0 <= I < N <= kMaxStudyCases; anything else is InputError with one line saying
 // what is wrong.
 Shard parse_shard(std::string_view text);
+
+// What a command-line validator of a count says: empty when `text` is a count in [low, high]
+// (parse_count), else why it is not, in one line.
+std::string count_problem(std::string_view text, std::uint64_t low, std::uint64_t high);
+
+// The command line as strings, with "--shard V" joined into "--shard=V", so that a value such as
+// -1/2 reaches the shard check instead of being read as an option.
+std::vector<std::string> joined_shard_arguments(int argc, char** argv);
 
 }  // namespace ctol
