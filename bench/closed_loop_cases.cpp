@@ -6,6 +6,10 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "ctol/scenario/design_context.hpp"
+#include "ctol/scenario/run.hpp"
+#include "ctol/scenario/scenario.hpp"
+
 namespace ctol::bench {
 
 const ScaledModel& dc8_model() {
@@ -19,26 +23,25 @@ std::string to_string(ClosedLoopCase c) {
 
 struct ClosedLoopRun::Parts {
   Plant plant{dc8_default()};  // the design model itself, ideal actuators: the paper's case
-  std::unique_ptr<TrackingController> controller;
+  std::unique_ptr<Controller> controller;
   State start;
 };
 
 ClosedLoopRun::ClosedLoopRun(ClosedLoopCase which) : parts_(std::make_unique<Parts>()) {
   const ScaledModel& model = dc8_model();
   Parts& p = *parts_;
+  // The paper's controllers by their registered names, designed as every run is designed: in the
+  // scenario's context (the printed gains, theta* the level trim or the stable inversion).
   if (which == ClosedLoopCase::feedback_only) {
     const auto command = std::make_shared<const NoeManeuver>(
         NoeParameters{.speed_mps = 130.0, .speed_before_mps = 100.0});
-    p.controller = std::make_unique<TrackingController>(
-        model, command, printed_gains_feedback_only(),
-        std::make_shared<const ConstantPitchReference>(trim_level_flight(model, 130.0).theta));
+    const Scenario fig2 = scenario_in_code("fig2", dc8_default(), "dc8", command, 120.0);
+    p.controller = registered_controller("feedback_only").make(design_context(fig2));
     p.start = trim_level_flight(model, 100.0).state;
   } else {
     const auto command = std::make_shared<const NoeManeuver>();
-    const InternalDynamics dynamics(model, command, 130.0);
-    p.controller = std::make_unique<TrackingController>(
-        model, command, printed_gains_with_feedforward(),
-        std::make_shared<const BoundedPitchReference>(invert_picard(dynamics)));
+    const Scenario fig6 = scenario_in_code("fig6", dc8_default(), "dc8", command, 120.0);
+    p.controller = registered_controller("feedforward_feedback").make(design_context(fig6));
     p.start << 0.0, 130.0 / model.g, 0.0, 0.0, 0.0227, 0.0;
   }
 }

@@ -1,6 +1,6 @@
 // The two 120 s closed-loop runs the benchmarks time: Fig 2 (feedback only, speed step 100 -> 130
 // m/s, printed gains, level trim at 100 m/s) and Fig 6 (feedforward + feedback, paper initial
-// state). Every use of simulate_closed_loop and TrackingController in bench/ is in
+// state). Every use of simulate_closed_loop and of the registered controllers in bench/ is in
 // closed_loop_cases.cpp, so a change of that API is made there once.
 #pragma once
 
