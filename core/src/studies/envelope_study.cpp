@@ -120,6 +120,184 @@ json boundary(std::vector<std::pair<double, bool>> cells, bool harder_when_large
   return edge;
 }
 
+// The feedforward a cell's feedforward runs fly, and the error they report where there is none.
+struct CellFeedforward {
+  std::shared_ptr<const BoundedPitchReference> reference;
+  std::optional<InversionError> error;
+};
+
+// Picard, the paper's method, runs in every cell: the row's "picard".
+CellFeedforward invert_by_picard(const ScaledModel& design,
+                                 const std::shared_ptr<const NoeManeuver>& command, double v,
+                                 json& row) {
+  // One inversion per cell; the residual of (41) is a diagnostic the envelope does not need.
+  InversionOptions inversion;
+  inversion.compute_residual = false;
+  CellFeedforward feedforward;
+  try {
+    feedforward.reference = feedforward_reference(design, command, v, inversion);
+    row["picard"] = inversion_entry("ok", updates_of(feedforward.reference->solution()), nullptr);
+  } catch (const InversionError& e) {
+    feedforward.error = e;
+    row["picard"] = inversion_entry("inversion_failed", e.updates_rad(), &e);
+  }
+  return feedforward;
+}
+
+// Collocation runs where Picard failed or where the settings fly its solution: the row's
+// "collocation", and the feedforward it supplies (or its error) when the settings say so.
+void invert_by_collocation(const ScaledModel& design,
+                           const std::shared_ptr<const NoeManeuver>& command, double v,
+                           InversionMethod flown, CellFeedforward& feedforward, json& row) {
+  if (feedforward.reference && flown != InversionMethod::collocation) {
+    row["collocation"] = {{"class", "not_run"}, {"iterations", nullptr}, {"message", ""}};
+    return;
+  }
+  try {
+    BoundedSolution s = invert_collocation(InternalDynamics(design, command, v));
+    row["collocation"] = {{"class", "ok"}, {"iterations", s.history.size()}, {"message", ""}};
+    // The feedforward runs fly collocation's solution when the settings say so.
+    if (flown != InversionMethod::picard) {
+      feedforward.reference = std::make_shared<const BoundedPitchReference>(std::move(s));
+    }
+  } catch (const InversionError& e) {
+    if (flown == InversionMethod::collocation) feedforward.reference.reset();
+    if (flown != InversionMethod::picard) feedforward.error = e;
+    const std::vector<double>& updates = e.updates_rad();
+    row["collocation"] = {{"class", "inversion_failed"},
+                          {"iterations", updates.empty() ? json(nullptr) : json(updates.size())},
+                          {"message", e.what()}};
+  }
+}
+
+// What every cell flies with: the design model, both plants and the level trim.
+struct CellPlants {
+  const ScaledModel& design;
+  const std::shared_ptr<const Plant>& ideal;
+  const std::shared_ptr<const Plant>& limited;
+  const TrimPoint& trim;
+};
+
+// The row's "runs": each controller on the ideal plant, then on the limited one (envelope_runs'
+// order); a limited run that no limit touches is the ideal one (run_ideal_and_limited).
+json fly_cell(const EnvelopeSettings& settings, const CellPlants& plants,
+              const std::shared_ptr<const NoeManeuver>& command, double duration,
+              const CellFeedforward& feedforward) {
+  SimulationOptions options;
+  options.duration_s = duration + settings.tail_s;
+
+  // The cell's scenario: what its controllers are designed in.
+  const Scenario cell =
+      scenario_in_code("envelope", settings.aircraft, "aircraft", command, options.duration_s);
+  const auto feedback_only = [&]() -> std::shared_ptr<const Controller> {
+    return registered_controller("feedback_only").make(design_context(cell));
+  };
+  const auto with_feedforward = [&]() -> std::shared_ptr<const Controller> {
+    if (!feedforward.reference) throw *feedforward.error;
+    return registered_controller("feedforward_feedback")
+        .make(design_context(cell, feedforward.reference));
+  };
+  json runs;
+  for (const bool with_ff : {false, true}) {
+    options.ode = study_integrator(settings.integrator, with_ff);
+    const SweepCase c{plants.ideal,
+                      with_ff ? std::function(with_feedforward) : std::function(feedback_only),
+                      plants.trim.state, options, plants.trim.theta};
+    const auto [on_ideal, on_limited] = run_ideal_and_limited(c, plants.limited);
+    const std::size_t first = with_ff ? 2 : 0;
+    runs[envelope_runs()[first]] = to_json(on_ideal);
+    runs[envelope_runs()[first + 1]] = to_json(on_limited);
+  }
+  return runs;
+}
+
+// Cells (coordinate, ok) per column and per duration or height.
+using CellsByAxis = std::map<std::string, std::map<double, std::vector<std::pair<double, bool>>>>;
+
+// What the summary gathers over the rows.
+struct EnvelopeTally {
+  CellsByAxis by_duration, by_height;
+  std::map<std::string, std::vector<std::string>> classes;
+  std::map<std::string, std::pair<double, double>> error_range;  // of the ok cells, per run
+};
+
+// What the summary reads of a row before anything else: its cell and which inversions converged.
+struct CellInversions {
+  double height_m, duration_s;
+  bool picard, collocation;
+};
+
+CellInversions cell_inversions(const json& row) {
+  const double h = row.at("height_m").get<double>(), t = row.at("duration_s").get<double>();
+  const bool picard = row.at("picard").at("class") == "ok";
+  const bool collocation = row.at("collocation").at("class") == "ok";
+  return {h, t, picard, collocation};
+}
+
+// One row's inversion outcome into the counts: Picard's, and collocation's where Picard failed.
+void count_inversions(json& inversions, const json& row, const CellInversions& cell) {
+  const bool picard = cell.picard;
+  inversions[picard ? "picard_converged" : "picard_failed"] =
+      inversions[picard ? "picard_converged" : "picard_failed"].get<int>() + 1;
+  if (!picard) {
+    const std::string why = "picard_failed_" + row.at("picard").at("failure").get<std::string>();
+    inversions[why] = inversions.value(why, 0) + 1;
+    const char* key = cell.collocation ? "collocation_converged_where_picard_failed"
+                                       : "collocation_failed_where_picard_failed";
+    inversions[key] = inversions[key].get<int>() + 1;
+  }
+}
+
+// One row into the tally: for each column whether its cell is ok, and each run's class and error.
+void tally_row(EnvelopeTally& tally, const json& row, const CellInversions& cell,
+               const std::vector<std::string>& columns) {
+  const double h = cell.height_m, t = cell.duration_s;
+  for (const std::string& column : columns) {
+    bool ok = false;
+    if (column == "picard") {
+      ok = cell.picard;
+    } else if (column == "inversion") {
+      ok = cell.picard || cell.collocation;
+    } else {
+      const json& run = row.at("runs").at(column);
+      const std::string run_class = run.at("class").get<std::string>();
+      tally.classes[column].push_back(run_class);
+      ok = run_class == "ok";
+      if (ok) {
+        const double e = number_at(run, "max_total_error_m");
+        auto [it, fresh] = tally.error_range.try_emplace(column, e, e);
+        if (!fresh) it->second = {std::min(it->second.first, e), std::max(it->second.second, e)};
+      }
+    }
+    tally.by_duration[column][t].emplace_back(h, ok);
+    tally.by_height[column][h].emplace_back(t, ok);
+  }
+}
+
+// Per run: its cells per class, and the error range of its ok cells (null without any).
+void add_run_classes_and_errors(json& document, EnvelopeTally& tally) {
+  for (const std::string& run : envelope_runs()) {
+    document["classes"][run] = study::class_counts(tally.classes[run], flown_run_classes());
+    const auto it = tally.error_range.find(run);
+    document["ok_max_total_error_m"][run] =
+        it == tally.error_range.end()
+            ? json(nullptr)
+            : json({{"min", it->second.first}, {"max", it->second.second}});
+  }
+}
+
+// Per value along one axis (named `axis`): every column's boundary along the other.
+json boundaries(CellsByAxis& cells, const std::vector<std::string>& columns, const char* axis,
+                bool harder_when_larger) {
+  json entries = json::array();
+  for (const auto& [value, first_cells] : cells[columns.front()]) {
+    json entry = {{axis, value}};
+    for (const std::string& c : columns) entry[c] = boundary(cells[c][value], harder_when_larger);
+    entries.push_back(entry);
+  }
+  return entries;
+}
+
 }  // namespace
 
 EnvelopeSettings envelope_smoke_settings() {
@@ -234,65 +412,11 @@ json EnvelopeStudy::compute_row(std::size_t index) const {
   const auto command = std::make_shared<const NoeManeuver>(NoeParameters{
       .speed_mps = v, .height_m = height, .duration_s = duration, .speed_before_mps = v});
   json row = {{"index", index}, {"height_m", height}, {"duration_s", duration}};
-
-  // One inversion per cell; the residual of (41) is a diagnostic the envelope does not need.
-  InversionOptions inversion;
-  inversion.compute_residual = false;
-  std::shared_ptr<const BoundedPitchReference> feedforward;
-  std::optional<InversionError> picard_error;
-  try {
-    feedforward = feedforward_reference(design_, command, v, inversion);
-    row["picard"] = inversion_entry("ok", updates_of(feedforward->solution()), nullptr);
-  } catch (const InversionError& e) {
-    picard_error = e;
-    row["picard"] = inversion_entry("inversion_failed", e.updates_rad(), &e);
-  }
-  const InversionMethod flown = inversion_method_from_string(settings_.inversion);
-  if (feedforward && flown != InversionMethod::collocation) {
-    row["collocation"] = {{"class", "not_run"}, {"iterations", nullptr}, {"message", ""}};
-  } else {
-    try {
-      BoundedSolution s = invert_collocation(InternalDynamics(design_, command, v));
-      row["collocation"] = {{"class", "ok"}, {"iterations", s.history.size()}, {"message", ""}};
-      // The feedforward runs fly collocation's solution when the settings say so.
-      if (flown != InversionMethod::picard) {
-        feedforward = std::make_shared<const BoundedPitchReference>(std::move(s));
-      }
-    } catch (const InversionError& e) {
-      if (flown == InversionMethod::collocation) feedforward.reset();
-      if (flown != InversionMethod::picard) picard_error = e;
-      const std::vector<double>& updates = e.updates_rad();
-      row["collocation"] = {{"class", "inversion_failed"},
-                            {"iterations", updates.empty() ? json(nullptr) : json(updates.size())},
-                            {"message", e.what()}};
-    }
-  }
-
-  SimulationOptions options;
-  options.duration_s = duration + settings_.tail_s;
-
-  // The cell's scenario: what its controllers are designed in.
-  const Scenario cell =
-      scenario_in_code("envelope", settings_.aircraft, "aircraft", command, options.duration_s);
-  const auto feedback_only = [&]() -> std::shared_ptr<const Controller> {
-    return registered_controller("feedback_only").make(design_context(cell));
-  };
-  const auto with_feedforward = [&]() -> std::shared_ptr<const Controller> {
-    if (!feedforward) throw *picard_error;
-    return registered_controller("feedforward_feedback").make(design_context(cell, feedforward));
-  };
-  // Each controller on the ideal plant, then on the limited one (envelope_runs' order); a
-  // limited run that no limit touches is the ideal one (run_ideal_and_limited).
-  for (const bool with_ff : {false, true}) {
-    options.ode = study_integrator(settings_.integrator, with_ff);
-    const SweepCase c{ideal_,
-                      with_ff ? std::function(with_feedforward) : std::function(feedback_only),
-                      trim_.state, options, trim_.theta};
-    const auto [on_ideal, on_limited] = run_ideal_and_limited(c, limited_);
-    const std::size_t first = with_ff ? 2 : 0;
-    row["runs"][envelope_runs()[first]] = to_json(on_ideal);
-    row["runs"][envelope_runs()[first + 1]] = to_json(on_limited);
-  }
+  CellFeedforward feedforward = invert_by_picard(design_, command, v, row);
+  invert_by_collocation(design_, command, v, inversion_method_from_string(settings_.inversion),
+                        feedforward, row);
+  const CellPlants plants{design_, ideal_, limited_, trim_};
+  row["runs"] = fly_cell(settings_, plants, command, duration, feedforward);
   return row;
 }
 
@@ -337,69 +461,22 @@ json EnvelopeStudy::summary(const std::vector<json>& rows) const {
   std::vector<std::string> columns = envelope_runs();
   columns.push_back("picard");
   columns.push_back("inversion");  // Picard, or collocation where Picard failed
-  std::map<std::string, std::map<double, std::vector<std::pair<double, bool>>>> by_duration,
-      by_height;
-  std::map<std::string, std::vector<std::string>> classes;
-  std::map<std::string, std::pair<double, double>> error_range;
+  EnvelopeTally tally;
   json inversions = {{"picard_converged", 0},
                      {"picard_failed", 0},
                      {"collocation_converged_where_picard_failed", 0},
                      {"collocation_failed_where_picard_failed", 0}};
   for (const json& row : rows) {
-    const double h = row.at("height_m").get<double>(), t = row.at("duration_s").get<double>();
-    const bool picard = row.at("picard").at("class") == "ok";
-    const bool collocation = row.at("collocation").at("class") == "ok";
-    inversions[picard ? "picard_converged" : "picard_failed"] =
-        inversions[picard ? "picard_converged" : "picard_failed"].get<int>() + 1;
-    if (!picard) {
-      const std::string why = "picard_failed_" + row.at("picard").at("failure").get<std::string>();
-      inversions[why] = inversions.value(why, 0) + 1;
-      const char* key = collocation ? "collocation_converged_where_picard_failed"
-                                    : "collocation_failed_where_picard_failed";
-      inversions[key] = inversions[key].get<int>() + 1;
-    }
-    for (const std::string& column : columns) {
-      bool ok = false;
-      if (column == "picard") {
-        ok = picard;
-      } else if (column == "inversion") {
-        ok = picard || collocation;
-      } else {
-        const json& run = row.at("runs").at(column);
-        const std::string run_class = run.at("class").get<std::string>();
-        classes[column].push_back(run_class);
-        ok = run_class == "ok";
-        if (ok) {
-          const double e = number_at(run, "max_total_error_m");
-          auto [it, fresh] = error_range.try_emplace(column, e, e);
-          if (!fresh) it->second = {std::min(it->second.first, e), std::max(it->second.second, e)};
-        }
-      }
-      by_duration[column][t].emplace_back(h, ok);
-      by_height[column][h].emplace_back(t, ok);
-    }
+    const CellInversions cell = cell_inversions(row);
+    count_inversions(inversions, row, cell);
+    tally_row(tally, row, cell, columns);
   }
   json document = {{"cells", rows.size()}, {"inversions", inversions}};
-  for (const std::string& run : envelope_runs()) {
-    document["classes"][run] = study::class_counts(classes[run], flown_run_classes());
-    const auto it = error_range.find(run);
-    document["ok_max_total_error_m"][run] =
-        it == error_range.end() ? json(nullptr)
-                                : json({{"min", it->second.first}, {"max", it->second.second}});
-  }
-  json per_duration = json::array(), per_height = json::array();
-  for (const auto& [t, cells] : by_duration[columns.front()]) {
-    json entry = {{"duration_s", t}};
-    for (const std::string& c : columns) entry[c] = boundary(by_duration[c][t], true);
-    per_duration.push_back(entry);
-  }
-  for (const auto& [h, cells] : by_height[columns.front()]) {
-    json entry = {{"height_m", h}};
-    for (const std::string& c : columns) entry[c] = boundary(by_height[c][h], false);
-    per_height.push_back(entry);
-  }
-  document["largest_ok_height_m_per_duration"] = per_duration;
-  document["shortest_ok_duration_s_per_height"] = per_height;
+  add_run_classes_and_errors(document, tally);
+  document["largest_ok_height_m_per_duration"] =
+      boundaries(tally.by_duration, columns, "duration_s", true);
+  document["shortest_ok_duration_s_per_height"] =
+      boundaries(tally.by_height, columns, "height_m", false);
   return document;
 }
 
