@@ -131,51 +131,48 @@ std::vector<std::string> serve(const SweepStudy& study, const std::vector<std::s
   return lines;
 }
 
-// A rank other than 0: `threads` compute threads fed by this thread, which alone talks MPI.
-// Every message to rank 0 (a request, a row, an error) is answered with a case index or -1; each
-// -1 ends one thread, and the rank is done when all its slots have had theirs.
-void work(const SweepStudy& study, unsigned thread_count) {
+// What a rank other than 0 shares between its compute threads and its MPI thread.
+struct WorkerState {
   std::mutex mutex;
   std::condition_variable ready;
-  std::deque<long long> queue;
-  std::vector<std::string> outbox, errors;
-  std::vector<std::thread> threads;
-  start_threads(
-      threads, thread_count,
-      [&] {
-        while (true) {
-          long long index = -1;
-          {
-            std::unique_lock<std::mutex> lock(mutex);
-            ready.wait(lock, [&] { return !queue.empty(); });
-            index = queue.front();
-            queue.pop_front();
-          }
-          if (index < 0) return;
-          try {
-            std::string line = study.compute_row(static_cast<std::size_t>(index)).dump();
-            const std::lock_guard<std::mutex> lock(mutex);
-            outbox.push_back(std::move(line));
-          } catch (...) {
-            const std::string what = what_of(std::current_exception());
-            const std::lock_guard<std::mutex> lock(mutex);
-            errors.push_back(what);  // sent in place of this slot's next request
-            return;
-          }
-        }
-      },
-      [&](const std::string& what) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        errors.push_back(what);
-      });
-  for (std::size_t i = 0; i < threads.size(); ++i) send_text("", 0, kRequestTag);
+  std::deque<long long> queue;              // case indices from rank 0, -1 to stop
+  std::vector<std::string> outbox, errors;  // for rank 0
+};
+
+// A compute thread: rows for the queued cases until a -1 or its first error.
+void compute_queued(const SweepStudy& study, WorkerState& state) {
+  while (true) {
+    long long index = -1;
+    {
+      std::unique_lock<std::mutex> lock(state.mutex);
+      state.ready.wait(lock, [&] { return !state.queue.empty(); });
+      index = state.queue.front();
+      state.queue.pop_front();
+    }
+    if (index < 0) return;
+    try {
+      std::string line = study.compute_row(static_cast<std::size_t>(index)).dump();
+      const std::lock_guard<std::mutex> lock(state.mutex);
+      state.outbox.push_back(std::move(line));
+    } catch (...) {
+      const std::string what = what_of(std::current_exception());
+      const std::lock_guard<std::mutex> lock(state.mutex);
+      state.errors.push_back(what);  // sent in place of this slot's next request
+      return;
+    }
+  }
+}
+
+// The MPI thread: sends the rows and errors, queues the replies, until all `thread_count` slots
+// have had their -1.
+void relay(WorkerState& state, unsigned thread_count) {
   unsigned stops = 0;
   while (stops < thread_count) {
     std::vector<std::string> rows, failures;
     {
-      const std::lock_guard<std::mutex> lock(mutex);
-      rows.swap(outbox);
-      failures.swap(errors);
+      const std::lock_guard<std::mutex> lock(state.mutex);
+      rows.swap(state.outbox);
+      failures.swap(state.errors);
     }
     for (const std::string& what : failures) send_text(what, 0, kErrorTag);
     for (const std::string& row : rows) send_text(row, 0, kRowTag);
@@ -189,17 +186,33 @@ void work(const SweepStudy& study, unsigned thread_count) {
     MPI_Recv(&index, 1, MPI_LONG_LONG, 0, kWorkTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     if (index < 0) ++stops;
     {
-      const std::lock_guard<std::mutex> lock(mutex);
-      queue.push_back(index);
+      const std::lock_guard<std::mutex> lock(state.mutex);
+      state.queue.push_back(index);
     }
-    ready.notify_one();
+    state.ready.notify_one();
   }
+}
+
+// A rank other than 0: `threads` compute threads fed by this thread, which alone talks MPI.
+// Every message to rank 0 (a request, a row, an error) is answered with a case index or -1; each
+// -1 ends one thread, and the rank is done when all its slots have had theirs.
+void work(const SweepStudy& study, unsigned thread_count) {
+  WorkerState state;
+  std::vector<std::thread> threads;
+  start_threads(
+      threads, thread_count, [&] { compute_queued(study, state); },
+      [&](const std::string& what) {
+        const std::lock_guard<std::mutex> lock(state.mutex);
+        state.errors.push_back(what);
+      });
+  for (std::size_t i = 0; i < threads.size(); ++i) send_text("", 0, kRequestTag);
+  relay(state, thread_count);
   {
     // Threads still waiting (a slot whose thread failed left its -1 to another) end here.
-    const std::lock_guard<std::mutex> lock(mutex);
-    for (std::size_t i = 0; i < threads.size(); ++i) queue.push_back(-1);
+    const std::lock_guard<std::mutex> lock(state.mutex);
+    for (std::size_t i = 0; i < threads.size(); ++i) state.queue.push_back(-1);
   }
-  ready.notify_all();
+  state.ready.notify_all();
   for (std::thread& t : threads) t.join();
 }
 
