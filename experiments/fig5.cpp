@@ -126,26 +126,37 @@ void print_summary(const json& d, const NoeParameters& noe, const std::filesyste
   fmt::print("  wrote {}\n", out.string());
 }
 
+// The NOE command at a constant speed, on the aircraft of the options.
+Scenario fig5_scenario(const Fig5Options& o) {
+  Scenario scenario =
+      scenario_in_code("fig5", experiments::load_aircraft(o.common),
+                       o.common.aircraft_file.empty() ? "dc8" : o.common.aircraft_file,
+                       std::make_shared<const NoeManeuver>(o.noe), o.noe.duration_s);
+  // The inversion's model: the printed slips of (13)-(14), if any, on the aircraft's constants.
+  scenario.design_slips = parse_slips(o.slips);
+  return scenario;
+}
+
+// The second, independent method on Picard's grid: how far apart are they?
+BoundedSolution collocation_check(const InternalDynamics& dynamics,
+                                  const InversionOptions& inversion) {
+  CollocationOptions collocation_options;
+  collocation_options.step_s = inversion.step_s;
+  collocation_options.truncation_tolerance = inversion.truncation_tolerance;
+  return invert_collocation(dynamics, collocation_options);
+}
+
 void run_fig5(Fig5Options o) {
   ResultFolder folder(o.common.out, "fig5");  // before the work: a bad --out fails at once
   NoeParameters& noe = o.noe;
   noe.speed_before_mps = noe.speed_mps;
-  Scenario scenario =
-      scenario_in_code("fig5", experiments::load_aircraft(o.common),
-                       o.common.aircraft_file.empty() ? "dc8" : o.common.aircraft_file,
-                       std::make_shared<const NoeManeuver>(noe), noe.duration_s);
-  // The inversion's model: the printed slips of (13)-(14), if any, on the aircraft's constants.
-  scenario.design_slips = parse_slips(o.slips);
+  const Scenario scenario = fig5_scenario(o);
   const ScaledModel model = design_model(scenario);
   const std::shared_ptr<const Command> command = scenario.command;
   const InternalDynamics dynamics(model, command, design_airspeed_mps(scenario));
   const BoundedSolution solution = invert_picard(dynamics, o.inversion);
   const double residual = inversion_residual(dynamics, solution);
-  // The second, independent method on the same grid: how far apart are they?
-  CollocationOptions collocation_options;
-  collocation_options.step_s = o.inversion.step_s;
-  collocation_options.truncation_tolerance = o.inversion.truncation_tolerance;
-  const BoundedSolution check = invert_collocation(dynamics, collocation_options);
+  const BoundedSolution check = collocation_check(dynamics, o.inversion);
   const double method_difference = max_difference(check.theta, solution.theta);
   const double threshold = 1e-6;
   const Actuation actuation = actuation_outside(solution, noe.duration_s, threshold);
