@@ -623,18 +623,8 @@ void check_scenario_names(const std::vector<std::filesystem::path>& files) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"Method comparison: naive inversion, eps = 0 design, feedback only, feedforward",
-               "compare"};
-  experiments::CommonOptions options;
-  experiments::add_common_options(app, options, "compare");
-  std::string plant_file;
-  app.add_option("--plant", plant_file,
-                 "aircraft file of the true plant (default: the design aircraft itself)")
-      ->check(CLI::ExistingFile);
-  std::string methods = fmt::format("{}", fmt::join(ControllerRegistry::instance().names(), ","));
+// --methods: a list with an unregistered or repeated method is a bad command line.
+void add_methods_option(CLI::App& app, std::string& methods) {
   app.add_option("--methods", methods,
                  "comma-separated registered methods, each once (--list-methods shows them)")
       ->check(CLI::Validator(
@@ -648,11 +638,111 @@ int main(int argc, char** argv) {
           },
           "METHOD[,METHOD...]"))
       ->capture_default_str();
-  std::vector<double> lambdas = {0.5, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16};
+}
+
+// --lambdas: the error poles the eps = 0 design is swept over.
+void add_lambdas_option(CLI::App& app, std::vector<double>& lambdas) {
   app.add_option("--lambdas", lambdas, "error poles of the eps = 0 design, 1/s (e.g. 2,4,6)")
       ->delimiter(',')
       ->check(experiments::number_in(0.0, 1e3, true))
       ->capture_default_str();
+}
+
+// The built-in manoeuvres with the program's aircraft and limits; none when scenario files
+// replace them.
+std::vector<ctol::Scenario> builtin_manoeuvres(
+    const std::vector<std::filesystem::path>& scenario_files, const std::string& aircraft_file,
+    const std::string& plant_file, const ActuatorLimits& limits) {
+  std::vector<ctol::Scenario> manoeuvres;
+  if (scenario_files.empty()) {
+    for (const auto& file : manoeuvre_files()) {
+      manoeuvres.push_back(manoeuvre_scenario(file, aircraft_file, plant_file, limits));
+    }
+  }
+  return manoeuvres;
+}
+
+// The built-in manoeuvres' limits and models, which the scenario files replace by their own.
+json models_document(const ActuatorLimits& limits, const ScaledModel& design,
+                     const Plants& plants) {
+  json document;
+  document["actuators"] = {
+      {"thrust_to_weight_max", limits.thrust_to_weight_max},
+      {"thrust_to_weight_min", limits.thrust_to_weight_min},
+      {"elevator_max_deg", limits.elevator_max_rad * 180.0 / std::numbers::pi}};
+  document["design_model"] = to_json(design);
+  document["plant_model"] = to_json(plants.ideal.model());
+  return document;
+}
+
+// Every method on the built-in manoeuvres or on the scenario files, then the theorem (only for a
+// full run of the built-in ones with feedback_only).
+void run_every_method(const Plants& plants, const Settings& settings,
+                      const std::vector<std::filesystem::path>& scenario_files,
+                      bool integrator_given, json& document,
+                      std::vector<std::pair<std::string, CsvTable>>& tables) {
+  if (scenario_files.empty()) {
+    run_manoeuvres(plants, settings, document, tables);
+  } else {
+    document.erase("actuators");  // each scenario's own, under "manoeuvres"
+    document.erase("design_model");
+    document.erase("plant_model");
+    run_scenario_files(scenario_files, settings, integrator_given, document, tables);
+  }
+  if (!settings.smoke && settings.has("feedback_only") && scenario_files.empty()) {
+    theorem_section(plants, settings, document);
+  }
+}
+
+// The method table, with the theorem's beneath it when it was run.
+std::string results_table(const json& document, const Settings& settings) {
+  std::string table = markdown_table(document, settings.run_names);
+  if (document.contains("theorem")) table += "\n" + theorem_table(document["theorem"]);
+  return table;
+}
+
+// Every result file, checked first: the folder is replaced as a whole, so a failed run leaves the
+// old set as it was.
+void write_results(ResultFolder& folder,
+                   const std::vector<std::pair<std::string, CsvTable>>& tables,
+                   const json& document, const Settings& settings, const std::string& table) {
+  check_numbers_sane(document, "metrics.json");
+  for (const auto& [name, csv] : tables) csv.write(folder.file(name));
+  sweep_table(document, settings).write(folder.file("lambda_sweep.csv"));
+  write_file_atomically(folder.file("table.md"), table);
+  write_json(folder.file("metrics.json"), with_provenance(document));
+  folder.commit();
+}
+
+// What was run and its table, on stdout.
+void print_summary(const Settings& settings, std::size_t manoeuvre_count,
+                   std::size_t scenario_count, const std::string& table,
+                   const std::filesystem::path& out) {
+  if (scenario_count == 0) {
+    fmt::print("compare: {} methods x {} manoeuvres x (ideal, limited)\n{}",
+               settings.methods.size(), manoeuvre_count, table);
+  } else {
+    fmt::print("compare: {} methods x {} scenarios\n{}", settings.methods.size(), scenario_count,
+               table);
+  }
+  fmt::print("  wrote {}\n", out.string());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Method comparison: naive inversion, eps = 0 design, feedback only, feedforward",
+               "compare"};
+  experiments::CommonOptions options;
+  experiments::add_common_options(app, options, "compare");
+  std::string plant_file;
+  app.add_option("--plant", plant_file,
+                 "aircraft file of the true plant (default: the design aircraft itself)")
+      ->check(CLI::ExistingFile);
+  std::string methods = fmt::format("{}", fmt::join(ControllerRegistry::instance().names(), ","));
+  add_methods_option(app, methods);
+  std::vector<double> lambdas = {0.5, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16};
+  add_lambdas_option(app, lambdas);
   experiments::add_list_methods_option(app);
   std::string integrator = "cvode_adams";
   experiments::add_integrator_options(app, integrator);
@@ -674,50 +764,17 @@ int main(int argc, char** argv) {
         plant_file.empty() ? aircraft : read_aircraft_file(plant_file);
     const ActuatorLimits limits = plant_limits(app, limit_options, plant_aircraft);
     const ScaledModel design = scale(aircraft);
-    std::vector<ctol::Scenario> manoeuvres;
-    if (scenario_files.empty()) {
-      for (const auto& file : manoeuvre_files()) {
-        manoeuvres.push_back(manoeuvre_scenario(file, options.aircraft_file, plant_file, limits));
-      }
-    }
+    std::vector<ctol::Scenario> manoeuvres =
+        builtin_manoeuvres(scenario_files, options.aircraft_file, plant_file, limits);
     const Plants plants{aircraft, Plant(plant_aircraft, {ActuatorMode::ideal, limits, false}),
                         Plant(plant_aircraft, {ActuatorMode::limited, limits, false}),
                         std::move(manoeuvres)};
-    json document;
-    document["actuators"] = {
-        {"thrust_to_weight_max", limits.thrust_to_weight_max},
-        {"thrust_to_weight_min", limits.thrust_to_weight_min},
-        {"elevator_max_deg", limits.elevator_max_rad * 180.0 / std::numbers::pi}};
-    document["design_model"] = to_json(design);
-    document["plant_model"] = to_json(plants.ideal.model());
+    json document = models_document(limits, design, plants);
     std::vector<std::pair<std::string, CsvTable>> tables;
-    if (scenario_files.empty()) {
-      run_manoeuvres(plants, settings, document, tables);
-    } else {
-      document.erase("actuators");  // each scenario's own, under "manoeuvres"
-      document.erase("design_model");
-      document.erase("plant_model");
-      run_scenario_files(scenario_files, settings, app.count("--integrator") > 0, document, tables);
-    }
-    if (!options.smoke && settings.has("feedback_only") && scenario_files.empty()) {
-      theorem_section(plants, settings, document);
-    }
-    std::string table = markdown_table(document, settings.run_names);
-    if (document.contains("theorem")) table += "\n" + theorem_table(document["theorem"]);
-    check_numbers_sane(document, "metrics.json");
-    // The folder is replaced as a whole: a failed run leaves the old set as it was.
-    for (const auto& [name, csv] : tables) csv.write(folder.file(name));
-    sweep_table(document, settings).write(folder.file("lambda_sweep.csv"));
-    write_file_atomically(folder.file("table.md"), table);
-    write_json(folder.file("metrics.json"), with_provenance(document));
-    folder.commit();
-    if (scenario_files.empty()) {
-      fmt::print("compare: {} methods x {} manoeuvres x (ideal, limited)\n{}",
-                 settings.methods.size(), plants.manoeuvres.size(), table);
-    } else {
-      fmt::print("compare: {} methods x {} scenarios\n{}", settings.methods.size(),
-                 scenario_files.size(), table);
-    }
-    fmt::print("  wrote {}\n", options.out.string());
+    run_every_method(plants, settings, scenario_files, app.count("--integrator") > 0, document,
+                     tables);
+    const std::string table = results_table(document, settings);
+    write_results(folder, tables, document, settings, table);
+    print_summary(settings, plants.manoeuvres.size(), scenario_files.size(), table, options.out);
   });
 }
