@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <optional>
 
@@ -100,52 +101,57 @@ struct CaseResult {
   std::vector<std::pair<double, double>> fig6_error;  // (t, total error m), full runs only
 };
 
-CaseResult run_case(const AircraftData& aircraft, const Plant& plant, const EquationSlips& slips,
-                    const SimulationOptions& simulation) {
-  CaseResult out;
-  json& e = out.entry;
-  ScaledModel model = scale(aircraft);
-  model.slips = slips;
-  e["slips"] = to_json(slips);
-  e["label"] = describe(slips);
-  const double speed_before = 100.0, speed = 130.0;
+// The two speeds of the cases: Fig 2's start, and both figures' command (the design speed).
+constexpr double kSpeedBeforeMps = 100.0;
+constexpr double kSpeedMps = 130.0;
+
+// The controller's trim theta* at both speeds; a slip may leave no trim.
+void record_trim_thetas(const ScaledModel& model, json& e) {
   try {
-    e["trim_theta_rad"] = {{"V100", trim_level_flight(model, speed_before).theta},
-                           {"V130", trim_level_flight(model, speed).theta}};
+    e["trim_theta_rad"] = {{"V100", trim_level_flight(model, kSpeedBeforeMps).theta},
+                           {"V130", trim_level_flight(model, kSpeedMps).theta}};
   } catch (const Error& err) {
     e["trim_theta_rad"] = {{"error", err.what()}};
   }
+}
+
+// The nominal system (24) at 130 m/s, or nothing when it has no trim: then no case is flown.
+std::optional<NominalSystem> record_nominal_system(const ScaledModel& model, json& e) {
   std::optional<NominalSystem> nominal;
   try {
-    nominal = nominal_system(model, speed);
+    nominal = nominal_system(model, kSpeedMps);
     e["nominal"] = to_json(*nominal);
     e["zero_dynamics_eigenvalues"] = e["nominal"]["zero_dynamics_eigenvalues"];
   } catch (const Error& err) {
     e["nominal"] = {{"error", err.what()}};
   }
-  e["gains"] = gain_variants(model, speed);
-  if (!nominal) {
-    e["fig2"] = {{"error", "no nominal system (no controller trim at 130 m/s)"}};
-    e["fig6"] = e["fig2"];
-    return out;
-  }
-  const double g = model.g;
-  // Fig 2: the aircraft starts in its own level trim at 100 m/s; theta* is the controller's.
+  return nominal;
+}
+
+// Fig 2: the aircraft starts in its own level trim at 100 m/s; theta* is the controller's.
+json fly_fig2(const AircraftData& aircraft, const Plant& plant, const EquationSlips& slips,
+              const SimulationOptions& simulation, double trim_theta) {
   try {
     const auto command = std::make_shared<const NoeManeuver>(
-        NoeParameters{.speed_mps = speed, .speed_before_mps = speed_before});
+        NoeParameters{.speed_mps = kSpeedMps, .speed_before_mps = kSpeedBeforeMps});
     const auto controller = registered_controller("feedback_only")
                                 .make(design_context(slipped(aircraft, slips, command, "fig2")));
     SimulationResult result;
-    e["fig2"] = run_json(plant, *controller, trim_level_flight(plant.model(), speed_before).state,
-                         simulation, nominal->trim.theta, result);
+    return run_json(plant, *controller, trim_level_flight(plant.model(), kSpeedBeforeMps).state,
+                    simulation, trim_theta, result);
   } catch (const Error& err) {
-    e["fig2"] = {{"error", err.what()}};
+    return {{"error", err.what()}};
   }
-  // Fig 6: the feedforward theta*(t) of the slipped internal dynamics (41), printed start.
+}
+
+// Fig 6: the feedforward theta*(t) of the slipped internal dynamics (41), printed start.
+void fly_fig6(const AircraftData& aircraft, const Plant& plant, const ScaledModel& model,
+              const SimulationOptions& simulation, double trim_theta, CaseResult& out) {
+  json& e = out.entry;
+  const double g = model.g;
   try {
     const auto command = std::make_shared<const NoeManeuver>(NoeParameters{});
-    const InternalDynamics dynamics(model, command, speed);
+    const InternalDynamics dynamics(model, command, kSpeedMps);
     BoundedSolution inversion = invert_picard(dynamics);
     experiments::check_inversion_health(inversion, inversion.history.back().residual_41);
     const auto feedforward = std::make_shared<const BoundedPitchReference>(std::move(inversion));
@@ -154,10 +160,10 @@ CaseResult run_case(const AircraftData& aircraft, const Plant& plant, const Equa
     e["fig6"]["theta_star_dot_0_radps"] = eta_s0.theta_dot;
     const auto controller =
         registered_controller("feedforward_feedback")
-            .make(design_context(slipped(aircraft, slips, command, "fig6"), feedforward));
-    const State start = paper_initial_state(speed, g);
+            .make(design_context(slipped(aircraft, model.slips, command, "fig6"), feedforward));
+    const State start = paper_initial_state(kSpeedMps, g);
     SimulationResult result;
-    const json run = run_json(plant, *controller, start, simulation, nominal->trim.theta, result);
+    const json run = run_json(plant, *controller, start, simulation, trim_theta, result);
     e["fig6"].update(run);
     if (!result.failure) {
       for (const TrajectorySample& s : result.samples) {
@@ -169,10 +175,31 @@ CaseResult run_case(const AircraftData& aircraft, const Plant& plant, const Equa
     const State exact = exact_initial_state(start, *feedforward);
     SimulationResult exact_result;
     e["fig6"]["exact_start"] =
-        run_json(plant, *controller, exact, simulation, nominal->trim.theta, exact_result);
+        run_json(plant, *controller, exact, simulation, trim_theta, exact_result);
   } catch (const Error& err) {
     e["fig6"]["error"] = err.what();
   }
+}
+
+// One combination of the slips: its trims, nominal system and gains, then Fig 2 and Fig 6.
+CaseResult run_case(const AircraftData& aircraft, const Plant& plant, const EquationSlips& slips,
+                    const SimulationOptions& simulation) {
+  CaseResult out;
+  json& e = out.entry;
+  ScaledModel model = scale(aircraft);
+  model.slips = slips;
+  e["slips"] = to_json(slips);
+  e["label"] = describe(slips);
+  record_trim_thetas(model, e);
+  const std::optional<NominalSystem> nominal = record_nominal_system(model, e);
+  e["gains"] = gain_variants(model, kSpeedMps);
+  if (!nominal) {
+    e["fig2"] = {{"error", "no nominal system (no controller trim at 130 m/s)"}};
+    e["fig6"] = e["fig2"];
+    return out;
+  }
+  e["fig2"] = fly_fig2(aircraft, plant, slips, simulation, nominal->trim.theta);
+  fly_fig6(aircraft, plant, model, simulation, nominal->trim.theta, out);
   return out;
 }
 
@@ -324,6 +351,71 @@ CsvTable error_curves(const json& cases, const std::vector<CaseResult>& results)
   return table;
 }
 
+// The integrator of the study; a failing case stops and is a result of it.
+SimulationOptions simulation_options(const std::string& integrator, double rtol, bool smoke) {
+  SimulationOptions simulation;
+  simulation.ode = experiments::integrator_of(integrator);
+  simulation.ode.relative_tolerance = rtol;
+  simulation.duration_s = smoke ? 2.0 : 120.0;
+  simulation.stop_at_failure = true;  // a failing case is a result of the study
+  return simulation;
+}
+
+// Every combination of the slips, fewer slips first, each reported on stderr as it runs.
+std::vector<CaseResult> run_all_cases(const AircraftData& aircraft, const Plant& plant,
+                                      const SimulationOptions& simulation) {
+  const std::vector<EquationSlips> all = combinations();
+  std::vector<CaseResult> results;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    fmt::print(stderr, "slips: [{}/{}] controller with {} ...\n", i + 1, all.size(),
+               describe(all[i]));
+    results.push_back(run_case(aircraft, plant, all[i], simulation));
+    const json& c = results.back().entry;
+    fmt::print(stderr, "slips: [{}/{}] {}: Fig 2 {} m, Fig 6 {} m\n", i + 1, all.size(),
+               describe(all[i]), error_cell(c["fig2"]), error_cell(c["fig6"]));
+  }
+  return results;
+}
+
+// metrics.json: the plant, the integrator, both figures' starts and printed gains, every case,
+// and the best match (when a Fig 6 run finished).
+json metrics_document(const Plant& plant, const SimulationOptions& simulation, double rtol,
+                      const std::string& integrator, const json& cases) {
+  json document;
+  document["model"] = to_json(plant.model());
+  document["plant"] = "eqs (6)-(10) as derived, ideal actuators";
+  document["duration_s"] = simulation.duration_s;
+  document["ode_relative_tolerance"] = rtol;
+  document["ode_integrator"] = integrator;
+  const State fig2_start =
+      state_to_si(trim_level_flight(plant.model(), 100.0).state, plant.model().g);
+  document["fig2_initial_state_SI"] = std::vector<double>(fig2_start.data(), fig2_start.data() + 6);
+  document["fig6_initial_state_SI"] = {0.0, 130.0, 0.0, 0.0, kPaperInitialPitchRad, 0.0};
+  document["gains"] = {{"fig2", to_json(printed_gains_feedback_only())},
+                       {"fig6", to_json(printed_gains_with_feedforward())}};
+  document["cases"] = cases;
+  document["best_match_rule"] = kBestMatchRule;
+  const int best = best_match(cases);
+  if (best >= 0) document["best_match"] = best_match_json(cases[static_cast<std::size_t>(best)]);
+  return document;
+}
+
+// The table and the best match, on stdout.
+void print_summary(const SimulationOptions& simulation, const std::string& table,
+                   const json& document, const std::filesystem::path& out) {
+  fmt::print(
+      "slips: the printed equations on the controller side, derived eqs (6)-(10) as the "
+      "plant, {} s\n{}",
+      simulation.duration_s, table);
+  if (document.contains("best_match")) {
+    fmt::print("slips: nearest the paper's 0.12 m (Fig 6): {}\n",
+               document["best_match"]["label"].get<std::string>());
+  } else {
+    fmt::print("slips: no Fig 6 run finished: no best match\n");
+  }
+  fmt::print("  wrote {}\n", out.string());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -338,41 +430,11 @@ int main(int argc, char** argv) {
     ResultFolder folder(options.out, "slips");  // before the work: a bad --out fails at once
     const AircraftData aircraft = experiments::load_aircraft(options);
     const Plant plant(aircraft);  // eqs (6)-(10) as derived, ideal actuators: the paper's case
-    SimulationOptions simulation;
-    simulation.ode = experiments::integrator_of(integrator);
-    simulation.ode.relative_tolerance = rtol;
-    simulation.duration_s = options.smoke ? 2.0 : 120.0;
-    simulation.stop_at_failure = true;  // a failing case is a result of the study
-
-    const std::vector<EquationSlips> all = combinations();
-    std::vector<CaseResult> results;
+    const SimulationOptions simulation = simulation_options(integrator, rtol, options.smoke);
+    const std::vector<CaseResult> results = run_all_cases(aircraft, plant, simulation);
     json cases = json::array();
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      fmt::print(stderr, "slips: [{}/{}] controller with {} ...\n", i + 1, all.size(),
-                 describe(all[i]));
-      results.push_back(run_case(aircraft, plant, all[i], simulation));
-      const json& c = results.back().entry;
-      fmt::print(stderr, "slips: [{}/{}] {}: Fig 2 {} m, Fig 6 {} m\n", i + 1, all.size(),
-                 describe(all[i]), error_cell(c["fig2"]), error_cell(c["fig6"]));
-      cases.push_back(c);
-    }
-    json document;
-    document["model"] = to_json(plant.model());
-    document["plant"] = "eqs (6)-(10) as derived, ideal actuators";
-    document["duration_s"] = simulation.duration_s;
-    document["ode_relative_tolerance"] = rtol;
-    document["ode_integrator"] = integrator;
-    const State fig2_start =
-        state_to_si(trim_level_flight(plant.model(), 100.0).state, plant.model().g);
-    document["fig2_initial_state_SI"] =
-        std::vector<double>(fig2_start.data(), fig2_start.data() + 6);
-    document["fig6_initial_state_SI"] = {0.0, 130.0, 0.0, 0.0, kPaperInitialPitchRad, 0.0};
-    document["gains"] = {{"fig2", to_json(printed_gains_feedback_only())},
-                         {"fig6", to_json(printed_gains_with_feedforward())}};
-    document["cases"] = cases;
-    document["best_match_rule"] = kBestMatchRule;
-    const int best = best_match(cases);
-    if (best >= 0) document["best_match"] = best_match_json(cases[static_cast<std::size_t>(best)]);
+    for (const CaseResult& result : results) cases.push_back(result.entry);
+    const json document = metrics_document(plant, simulation, rtol, integrator, cases);
     check_numbers_sane(document, "metrics.json");
     const std::string table = table_markdown(cases);
     const CsvTable curves = error_curves(cases, results);
@@ -383,16 +445,6 @@ int main(int argc, char** argv) {
     write_file_atomically(folder.file("table.md"), table);
     folder.commit();
 
-    fmt::print(
-        "slips: the printed equations on the controller side, derived eqs (6)-(10) as the "
-        "plant, {} s\n{}",
-        simulation.duration_s, table);
-    if (best >= 0) {
-      fmt::print("slips: nearest the paper's 0.12 m (Fig 6): {}\n",
-                 document["best_match"]["label"].get<std::string>());
-    } else {
-      fmt::print("slips: no Fig 6 run finished: no best match\n");
-    }
-    fmt::print("  wrote {}\n", options.out.string());
+    print_summary(simulation, table, document, options.out);
   });
 }
