@@ -67,16 +67,17 @@ EnvelopeSettings settings_of(const CLI::App& app, bool smoke, const EnvelopeSett
   return s;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"Tracking envelope over NOE height x duration", "envelope"};
+// What the command line gives, bound to the options of the app by add_options.
+struct CommandLine {
   experiments::CommonOptions options;
-  experiments::add_common_options(app, options, "envelope");
   experiments::SweepCommandLine sweep;
-  experiments::add_sweep_options(app, sweep);
   std::string grid = "24x24";
-  const CLI::Validator grid_check(
+  EnvelopeSettings given;
+};
+
+// --grid HxT: refused with parse_grid's message.
+CLI::Validator grid_validator() {
+  return CLI::Validator(
       [](std::string& text) -> std::string {
         try {
           parse_grid(text);
@@ -86,10 +87,15 @@ int main(int argc, char** argv) {
         }
       },
       "HxT");
-  app.add_option("--grid", grid, "heights x durations, e.g. 6x5")
-      ->check(grid_check)
+}
+
+void add_options(CLI::App& app, CommandLine& line) {
+  experiments::add_common_options(app, line.options, "envelope");
+  experiments::add_sweep_options(app, line.sweep);
+  app.add_option("--grid", line.grid, "heights x durations, e.g. 6x5")
+      ->check(grid_validator())
       ->capture_default_str();
-  EnvelopeSettings given;
+  EnvelopeSettings& given = line.given;
   experiments::add_integrator_options(app, given.integrator, true);
   app.add_option("--inversion", given.inversion,
                  "theta* of the feedforward runs: picard (the paper's), collocation, or "
@@ -106,34 +112,49 @@ int main(int argc, char** argv) {
                                  "longest NOE duration, s", 0.0, kMaxDurationS, true);
   experiments::add_number_option(app, "--tail", given.tail_s, "simulated after the manoeuvre, s",
                                  0.0, kMaxDurationS);
-  if (const auto code = experiments::parse_sweep_command_line(argc, argv, app, sweep)) {
+}
+
+// Throws InputError on a range upside down or a sweep too large.
+EnvelopeSettings choose(const CLI::App& app, const CommandLine& line) {
+  EnvelopeSettings chosen = settings_of(app, line.options.smoke, line.given, line.grid);
+  if (chosen.height_min_m > chosen.height_max_m) {
+    throw InputError(fmt::format("--height-min {} is above --height-max {}", chosen.height_min_m,
+                                 chosen.height_max_m));
+  }
+  if (chosen.duration_min_s > chosen.duration_max_s) {
+    throw InputError(fmt::format("--duration-min {} is above --duration-max {}",
+                                 chosen.duration_min_s, chosen.duration_max_s));
+  }
+  check_sweep_size(std::uint64_t{chosen.heights} * chosen.durations, line.sweep.shard);
+  return chosen;
+}
+
+std::unique_ptr<EnvelopeStudy> make_study(const EnvelopeSettings& chosen,
+                                          const experiments::CommonOptions& options) {
+  EnvelopeSettings settings = chosen;
+  settings.aircraft = experiments::load_aircraft(options);
+  // The limited runs use the aircraft file's actuator section (the DC-8's when it has none).
+  if (settings.aircraft.actuators) settings.limits = actuator_limits(*settings.aircraft.actuators);
+  return std::make_unique<EnvelopeStudy>(settings);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Tracking envelope over NOE height x duration", "envelope"};
+  CommandLine line;
+  add_options(app, line);
+  if (const auto code = experiments::parse_sweep_command_line(argc, argv, app, line.sweep)) {
     return *code;
   }
   EnvelopeSettings chosen;
-  if (const auto code = experiments::check_sweep_command_line("envelope", [&] {
-        chosen = settings_of(app, options.smoke, given, grid);
-        if (chosen.height_min_m > chosen.height_max_m) {
-          throw InputError(fmt::format("--height-min {} is above --height-max {}",
-                                       chosen.height_min_m, chosen.height_max_m));
-        }
-        if (chosen.duration_min_s > chosen.duration_max_s) {
-          throw InputError(fmt::format("--duration-min {} is above --duration-max {}",
-                                       chosen.duration_min_s, chosen.duration_max_s));
-        }
-        check_sweep_size(std::uint64_t{chosen.heights} * chosen.durations, sweep.shard);
-      })) {
+  if (const auto code =
+          experiments::check_sweep_command_line("envelope", [&] { chosen = choose(app, line); })) {
     return *code;
   }
   return experiments::run_sweep_program(
-      argc, argv, "envelope", sweep, options.out,
-      [&]() -> std::unique_ptr<SweepStudy> {
-        EnvelopeSettings settings = chosen;
-        settings.aircraft = experiments::load_aircraft(options);
-        // The limited runs use the aircraft file's actuator section (the DC-8's when it has none).
-        if (settings.aircraft.actuators)
-          settings.limits = actuator_limits(*settings.aircraft.actuators);
-        return std::make_unique<EnvelopeStudy>(settings);
-      },
+      argc, argv, "envelope", line.sweep, line.options.out,
+      [&]() -> std::unique_ptr<SweepStudy> { return make_study(chosen, line.options); },
       [](const SweepStudy& study, const SweepRows& rows) {
         print_boundaries(study.summary(rows.rows));
       });

@@ -44,19 +44,22 @@ void print_summary(const json& summary) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"Max total error against the preview time of the feedforward", "preview"};
+// What the command line gives, bound to the options of the app by add_options.
+struct CommandLine {
   experiments::CommonOptions options;
-  experiments::add_common_options(app, options, "preview");
+  std::vector<std::filesystem::path> files;
+  PreviewStudySettings given;
+  unsigned threads = 0;
+};
+
+void add_options(CLI::App& app, CommandLine& line) {
+  experiments::add_common_options(app, line.options, "preview");
   const std::filesystem::path scenarios = std::filesystem::path(CTOL_SOURCE_DIR) / "scenarios";
-  std::vector<std::filesystem::path> files = {scenarios / "fig6.json",
-                                              scenarios / "noe_500m_60s_ideal.json"};
-  app.add_option("--scenario", files, "scenario files whose manoeuvres are flown (repeatable)")
+  line.files = {scenarios / "fig6.json", scenarios / "noe_500m_60s_ideal.json"};
+  app.add_option("--scenario", line.files, "scenario files whose manoeuvres are flown (repeatable)")
       ->check(CLI::ExistingFile)
       ->capture_default_str();
-  PreviewStudySettings given;
+  PreviewStudySettings& given = line.given;
   experiments::add_count_option(app, "--previews", given.previews, "preview times, log-spaced", 2,
                                 1000);
   experiments::add_number_option(app, "--preview-min", given.preview_min_s, "shortest Tp, s", 0.0,
@@ -66,48 +69,71 @@ int main(int argc, char** argv) {
   experiments::add_number_option(app, "--interval", given.interval_s,
                                  "recompute interval, s (at most Tp / 2 is used)", 0.0, 100.0,
                                  true);
-  unsigned threads = 0;
-  experiments::add_count_option(app, "--threads", threads, "worker threads (default: every core)",
-                                1, experiments::kMaxThreads);
-  return experiments::run_experiment(argc, argv, app, [&] {
-    PreviewStudySettings settings = given;
-    experiments::ScenarioOverrides overrides;
-    overrides.aircraft_file = options.aircraft_file;
-    if (options.smoke) {
-      // One short manoeuvre and two preview times: that the program runs.
-      files = {files.front()};
-      overrides.noe_duration_s = 20.0;
-      settings.previews = 2;
-      settings.preview_min_s = 0.2;
-      settings.preview_max_s = 1.0;
-    }
-    for (const auto& file : files) {
-      settings.scenarios.push_back(experiments::load_scenario(file, overrides));
-    }
-    check_result_folder_target(options.out);
-    const PreviewStudy study(settings);
-    fmt::print(stderr, "preview: {} cases ({} scenarios x ({} Tp + noncausal)), 3 starts each\n",
-               study.case_count(), settings.scenarios.size(), settings.previews);
-    SweepOptions sweep;
-    sweep.threads = threads;
-    const SweepRows rows = run_sweep(study, sweep);
-    const json summary = study.summary(rows.rows);
-    ResultFolder folder(options.out, "preview");
-    write_text(folder.file(study.table_file()), study.table(rows.rows));
-    std::string lines;
-    for (const json& row : rows.rows) lines += row.dump() + "\n";
-    write_text(folder.file("rows.jsonl"), lines);
-    write_text(folder.file("table.md"), study.markdown(summary));
-    write_json(folder.file("metrics.json"), with_provenance({{"study", study.name()},
-                                                             {"settings", study.settings()},
-                                                             {"summary", summary},
-                                                             {"workers", rows.workers},
-                                                             {"wall_s", rows.wall_s},
-                                                             {"cpu_s", rows.cpu_s}}));
-    folder.commit();
-    fmt::print("preview: {} cases on {} threads: {:.1f} s wall, {:.1f} s CPU\n", rows.rows.size(),
-               rows.workers, rows.wall_s, rows.cpu_s);
-    print_summary(summary);
-    fmt::print("  wrote {}\n", options.out.string());
-  });
+  experiments::add_count_option(app, "--threads", line.threads,
+                                "worker threads (default: every core)", 1,
+                                experiments::kMaxThreads);
+}
+
+// The settings with the scenarios loaded; --smoke cuts them down.
+PreviewStudySettings settings_of(const CommandLine& line) {
+  PreviewStudySettings settings = line.given;
+  std::vector<std::filesystem::path> files = line.files;
+  experiments::ScenarioOverrides overrides;
+  overrides.aircraft_file = line.options.aircraft_file;
+  if (line.options.smoke) {
+    // One short manoeuvre and two preview times: that the program runs.
+    files = {files.front()};
+    overrides.noe_duration_s = 20.0;
+    settings.previews = 2;
+    settings.preview_min_s = 0.2;
+    settings.preview_max_s = 1.0;
+  }
+  for (const auto& file : files) {
+    settings.scenarios.push_back(experiments::load_scenario(file, overrides));
+  }
+  return settings;
+}
+
+// The table, rows.jsonl, table.md and metrics.json, committed to the result folder `out`.
+void write_results(const std::filesystem::path& out, const PreviewStudy& study,
+                   const SweepRows& rows, const json& summary) {
+  ResultFolder folder(out, "preview");
+  write_text(folder.file(study.table_file()), study.table(rows.rows));
+  std::string lines;
+  for (const json& row : rows.rows) lines += row.dump() + "\n";
+  write_text(folder.file("rows.jsonl"), lines);
+  write_text(folder.file("table.md"), study.markdown(summary));
+  write_json(folder.file("metrics.json"), with_provenance({{"study", study.name()},
+                                                           {"settings", study.settings()},
+                                                           {"summary", summary},
+                                                           {"workers", rows.workers},
+                                                           {"wall_s", rows.wall_s},
+                                                           {"cpu_s", rows.cpu_s}}));
+  folder.commit();
+}
+
+void run_study(const CommandLine& line) {
+  const PreviewStudySettings settings = settings_of(line);
+  check_result_folder_target(line.options.out);
+  const PreviewStudy study(settings);
+  fmt::print(stderr, "preview: {} cases ({} scenarios x ({} Tp + noncausal)), 3 starts each\n",
+             study.case_count(), settings.scenarios.size(), settings.previews);
+  SweepOptions sweep;
+  sweep.threads = line.threads;
+  const SweepRows rows = run_sweep(study, sweep);
+  const json summary = study.summary(rows.rows);
+  write_results(line.options.out, study, rows, summary);
+  fmt::print("preview: {} cases on {} threads: {:.1f} s wall, {:.1f} s CPU\n", rows.rows.size(),
+             rows.workers, rows.wall_s, rows.cpu_s);
+  print_summary(summary);
+  fmt::print("  wrote {}\n", line.options.out.string());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Max total error against the preview time of the feedforward", "preview"};
+  CommandLine line;
+  add_options(app, line);
+  return experiments::run_experiment(argc, argv, app, [&] { run_study(line); });
 }

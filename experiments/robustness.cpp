@@ -67,74 +67,99 @@ RobustnessSettings settings_of(const CLI::App& app, bool smoke, const Robustness
   return s;
 }
 
+// What the command line gives, bound to the options of the app by add_options.
+struct CommandLine {
+  experiments::CommonOptions options;
+  experiments::SweepCommandLine sweep;
+  RobustnessSettings given;
+  bool ideal_only = false;
+  std::string only_case_text;
+  std::vector<std::string> write_aircraft_args;
+};
+
+void add_options(CLI::App& app, CommandLine& line) {
+  experiments::add_common_options(app, line.options, "robustness");
+  experiments::add_sweep_options(app, line.sweep);
+  experiments::add_integrator_options(app, line.given.integrator, true);
+  experiments::add_count_option(app, "--samples", line.given.samples, "samples per sigma", 1,
+                                kMaxStudyCases);
+  experiments::add_count_option(app, "--seed", line.given.seed, "seed of the factors", 0,
+                                std::numeric_limits<std::uint64_t>::max());
+  app.add_option("--sigmas", line.given.sigmas, "sigmas of the lognormal factors, each in (0, 2)")
+      ->check(experiments::number_in(0.0, 2.0, true, true))
+      ->capture_default_str();
+  app.add_flag("--ideal-only", line.ideal_only, "skip the runs with limited actuators");
+  experiments::add_only_case_option(app, line.only_case_text);
+  app.add_option("--write-aircraft", line.write_aircraft_args,
+                 "K FILE: write the aircraft of case K as an aircraft file")
+      ->expected(2);
+}
+
+// The settings and, with --only-case or --write-aircraft, the one case to run instead of the
+// sweep.
+struct Choice {
+  RobustnessSettings settings;
+  std::optional<std::size_t> only_case, write_case;
+};
+
+// Throws InputError on a case number out of range, an empty FILE or a sweep too large.
+Choice choose(const CLI::App& app, const CommandLine& line) {
+  Choice choice;
+  choice.settings = settings_of(app, line.options.smoke, line.given);
+  choice.settings.limited = !line.ideal_only;
+  const std::uint64_t cases = robustness_case_count(choice.settings);
+  const auto case_number = [&](const std::string& text) {
+    return static_cast<std::size_t>(parse_count(text, 0, cases - 1, "case"));
+  };
+  if (app.count("--only-case") > 0) choice.only_case = case_number(line.only_case_text);
+  if (!line.write_aircraft_args.empty()) {
+    choice.write_case = case_number(line.write_aircraft_args[0]);
+    if (line.write_aircraft_args[1].empty()) throw InputError("--write-aircraft: FILE is empty");
+  }
+  if (!choice.only_case && !choice.write_case) check_sweep_size(cases, line.sweep.shard);
+  return choice;
+}
+
+std::unique_ptr<RobustnessStudy> make_study(const RobustnessSettings& chosen,
+                                            const experiments::CommonOptions& options) {
+  RobustnessSettings settings = chosen;
+  settings.aircraft = experiments::load_aircraft(options);
+  // The limited runs use the aircraft file's actuator section (the DC-8's when it has none).
+  if (settings.aircraft.actuators) settings.limits = actuator_limits(*settings.aircraft.actuators);
+  return std::make_unique<RobustnessStudy>(settings);
+}
+
+// --only-case and --write-aircraft: the one case, no sweep, no result folder.
+int run_one_case(const Choice& choice, const CommandLine& line) {
+  try {
+    const auto study = make_study(choice.settings, line.options);
+    if (choice.write_case) write_aircraft(*study, *choice.write_case, line.write_aircraft_args[1]);
+    if (choice.only_case) fmt::print("{}\n", study->compute_row(*choice.only_case).dump(2));
+    return 0;
+  } catch (const std::exception& e) {
+    experiments::print_error("robustness", e.what());
+    return experiments::kRunFailed;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Model-mismatch Monte Carlo on the paper's NOE", "robustness"};
-  experiments::CommonOptions options;
-  experiments::add_common_options(app, options, "robustness");
-  experiments::SweepCommandLine sweep;
-  experiments::add_sweep_options(app, sweep);
-  RobustnessSettings given;
-  experiments::add_integrator_options(app, given.integrator, true);
-  experiments::add_count_option(app, "--samples", given.samples, "samples per sigma", 1,
-                                kMaxStudyCases);
-  experiments::add_count_option(app, "--seed", given.seed, "seed of the factors", 0,
-                                std::numeric_limits<std::uint64_t>::max());
-  app.add_option("--sigmas", given.sigmas, "sigmas of the lognormal factors, each in (0, 2)")
-      ->check(experiments::number_in(0.0, 2.0, true, true))
-      ->capture_default_str();
-  bool ideal_only = false;
-  app.add_flag("--ideal-only", ideal_only, "skip the runs with limited actuators");
-  std::string only_case_text;
-  experiments::add_only_case_option(app, only_case_text);
-  std::vector<std::string> write_aircraft_args;
-  app.add_option("--write-aircraft", write_aircraft_args,
-                 "K FILE: write the aircraft of case K as an aircraft file")
-      ->expected(2);
-  if (const auto code = experiments::parse_sweep_command_line(argc, argv, app, sweep)) {
+  CommandLine line;
+  add_options(app, line);
+  if (const auto code = experiments::parse_sweep_command_line(argc, argv, app, line.sweep)) {
     return *code;
   }
-  RobustnessSettings chosen;
-  std::optional<std::size_t> only_case, write_case;
-  if (const auto code = experiments::check_sweep_command_line("robustness", [&] {
-        chosen = settings_of(app, options.smoke, given);
-        chosen.limited = !ideal_only;
-        const std::uint64_t cases = robustness_case_count(chosen);
-        const auto case_number = [&](const std::string& text) {
-          return static_cast<std::size_t>(parse_count(text, 0, cases - 1, "case"));
-        };
-        if (app.count("--only-case") > 0) only_case = case_number(only_case_text);
-        if (!write_aircraft_args.empty()) {
-          write_case = case_number(write_aircraft_args[0]);
-          if (write_aircraft_args[1].empty()) throw InputError("--write-aircraft: FILE is empty");
-        }
-        if (!only_case && !write_case) check_sweep_size(cases, sweep.shard);
-      })) {
+  Choice choice;
+  if (const auto code = experiments::check_sweep_command_line(
+          "robustness", [&] { choice = choose(app, line); })) {
     return *code;
   }
-  const auto make_study = [&] {
-    RobustnessSettings settings = chosen;
-    settings.aircraft = experiments::load_aircraft(options);
-    // The limited runs use the aircraft file's actuator section (the DC-8's when it has none).
-    if (settings.aircraft.actuators)
-      settings.limits = actuator_limits(*settings.aircraft.actuators);
-    return std::make_unique<RobustnessStudy>(settings);
-  };
-  if (only_case || write_case) {
-    try {
-      const auto study = make_study();
-      if (write_case) write_aircraft(*study, *write_case, write_aircraft_args[1]);
-      if (only_case) fmt::print("{}\n", study->compute_row(*only_case).dump(2));
-      return 0;
-    } catch (const std::exception& e) {
-      experiments::print_error("robustness", e.what());
-      return experiments::kRunFailed;
-    }
-  }
+  if (choice.only_case || choice.write_case) return run_one_case(choice, line);
   return experiments::run_sweep_program(
-      argc, argv, "robustness", sweep, options.out,
-      [&]() -> std::unique_ptr<SweepStudy> { return make_study(); },
+      argc, argv, "robustness", line.sweep, line.options.out,
+      [&]() -> std::unique_ptr<SweepStudy> { return make_study(choice.settings, line.options); },
       [](const SweepStudy& study, const SweepRows& rows) {
         print_summary(study.summary(rows.rows));
       });

@@ -147,6 +147,38 @@ inline std::string prepare_sweep(bool writer, const std::filesystem::path& out,
   }
 }
 
+// The options of run_sweep from the command line.
+inline SweepOptions sweep_options_of(const SweepCommandLine& sweep) {
+  SweepOptions options;
+  options.threads = sweep.threads;
+  options.shard = sweep.shard;
+  options.pin_threads = sweep.pin;
+  return options;
+}
+
+// After the work: the partial-file lines dropped, the commit, the line of counts and times,
+// `report` and where the results went.
+inline void commit_and_report(
+    const std::string& name, const SweepCommandLine& sweep, const std::filesystem::path& out,
+    const SweepStudy& study, const SweepRows& rows, const SweepOptions& options,
+    const std::function<void(const SweepStudy&, const SweepRows&)>& report) {
+  if (rows.dropped > 0) {
+    fmt::print(stderr,
+               "{}: {} lines of {} were no row of this run and were dropped; their cases "
+               "ran again\n",
+               name, rows.dropped, options.partial_file.string());
+  }
+  commit_sweep_results(study, sweep.shard, rows.rows, out, options.partial_file);
+  fmt::print(
+      "{}: {} cases of shard {} ({} resumed from the partial file, {} run) on {} {}{}: "
+      "{:.1f} s wall, {:.1f} s CPU, {:.3g} cases/s\n",
+      name, rows.rows.size(), to_string(sweep.shard), rows.resumed, rows.computed, rows.workers,
+      rows.workers == 1 ? "thread" : "threads", sweep.mpi ? " over MPI ranks" : "", rows.wall_s,
+      rows.cpu_s, rows.wall_s > 0.0 ? static_cast<double>(rows.computed) / rows.wall_s : 0.0);
+  report(study, rows);
+  fmt::print("  wrote {}\n", out.string());
+}
+
 // Runs `study` on threads (or MPI ranks), resuming from sweep_partial_file(out), commits the
 // results to result folder `out` and then removes the partial file; `report` prints what the rows
 // say (rank 0 only). Errors: one line on stderr, exit code 1; under MPI an error on any rank ends
@@ -158,10 +190,7 @@ inline int run_sweep_program(
     const std::function<void(const SweepStudy&, const SweepRows&)>& report) {
   bool quiet = false;  // MPI ranks other than 0 leave the talking to rank 0
   try {
-    SweepOptions options;
-    options.threads = sweep.threads;
-    options.shard = sweep.shard;
-    options.pin_threads = sweep.pin;
+    SweepOptions options = sweep_options_of(sweep);
     SweepRows rows;
 #ifdef CTOL_HAVE_MPI
     std::optional<MpiSession> session;
@@ -194,21 +223,7 @@ inline int run_sweep_program(
       return kRunFailed;
     }
     if (!sweep.mpi) rows = run_sweep(*study, options);
-    if (rows.dropped > 0) {
-      fmt::print(stderr,
-                 "{}: {} lines of {} were no row of this run and were dropped; their cases "
-                 "ran again\n",
-                 name, rows.dropped, options.partial_file.string());
-    }
-    commit_sweep_results(*study, sweep.shard, rows.rows, out, options.partial_file);
-    fmt::print(
-        "{}: {} cases of shard {} ({} resumed from the partial file, {} run) on {} {}{}: "
-        "{:.1f} s wall, {:.1f} s CPU, {:.3g} cases/s\n",
-        name, rows.rows.size(), to_string(sweep.shard), rows.resumed, rows.computed, rows.workers,
-        rows.workers == 1 ? "thread" : "threads", sweep.mpi ? " over MPI ranks" : "", rows.wall_s,
-        rows.cpu_s, rows.wall_s > 0.0 ? static_cast<double>(rows.computed) / rows.wall_s : 0.0);
-    report(*study, rows);
-    fmt::print("  wrote {}\n", out.string());
+    commit_and_report(name, sweep, out, *study, rows, options, report);
     return 0;
 #ifdef CTOL_HAVE_MPI
   } catch (const QuietError&) {

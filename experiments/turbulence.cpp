@@ -55,15 +55,18 @@ TurbulenceSettings settings_of(const CLI::App& app, bool smoke, const Turbulence
   return s;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"Dryden turbulence Monte Carlo on the paper's NOE", "turbulence"};
+// What the command line gives, bound to the options of the app by add_options.
+struct CommandLine {
   experiments::CommonOptions options;
-  experiments::add_common_options(app, options, "turbulence");
   experiments::SweepCommandLine sweep;
-  experiments::add_sweep_options(app, sweep);
   TurbulenceSettings given;
+  std::string only_case;
+};
+
+void add_options(CLI::App& app, CommandLine& line) {
+  experiments::add_common_options(app, line.options, "turbulence");
+  experiments::add_sweep_options(app, line.sweep);
+  TurbulenceSettings& given = line.given;
   experiments::add_integrator_options(app, given.integrator);
   app.add_option("--rtol", given.relative_tolerance, "relative tolerance of the integrator")
       ->check(experiments::number_in(1e-14, 1e-2))
@@ -77,44 +80,68 @@ int main(int argc, char** argv) {
                  "height above ground of the turbulence model, m (10-1000 ft)")
       ->check(experiments::number_in(kMinTurbulenceHeightM, kMaxTurbulenceHeightM))
       ->capture_default_str();
-  std::string only_case;
-  experiments::add_only_case_option(app, only_case);
-  if (const auto code = experiments::parse_sweep_command_line(argc, argv, app, sweep)) {
-    return *code;
-  }
-  TurbulenceSettings chosen;
+  experiments::add_only_case_option(app, line.only_case);
+}
+
+// The settings and, with --only-case, the one case to run instead of the sweep.
+struct Choice {
+  TurbulenceSettings settings;
   std::optional<std::size_t> case_index;
-  if (const auto code = experiments::check_sweep_command_line("turbulence", [&] {
-        chosen = settings_of(app, options.smoke, given);
-        const std::uint64_t cases = turbulence_case_count(chosen);
-        if (app.count("--only-case") > 0) {
-          case_index = static_cast<std::size_t>(parse_count(only_case, 0, cases - 1, "case"));
-        } else {
-          check_sweep_size(cases, sweep.shard);
-        }
-      })) {
+};
+
+// Throws InputError on a case number out of range or a sweep too large.
+Choice choose(const CLI::App& app, const CommandLine& line) {
+  Choice choice;
+  choice.settings = settings_of(app, line.options.smoke, line.given);
+  const std::uint64_t cases = turbulence_case_count(choice.settings);
+  if (app.count("--only-case") > 0) {
+    choice.case_index = static_cast<std::size_t>(parse_count(line.only_case, 0, cases - 1, "case"));
+  } else {
+    check_sweep_size(cases, line.sweep.shard);
+  }
+  return choice;
+}
+
+std::unique_ptr<TurbulenceStudy> make_study(const TurbulenceSettings& chosen,
+                                            const experiments::CommonOptions& options) {
+  TurbulenceSettings settings = chosen;
+  settings.aircraft = experiments::load_aircraft(options);
+  if (settings.aircraft.actuators) {
+    settings.limits = actuator_limits(*settings.aircraft.actuators);
+  }
+  return std::make_unique<TurbulenceStudy>(settings);
+}
+
+// --only-case K: the one case, no sweep, no result folder.
+int run_one_case(const Choice& choice, const CommandLine& line) {
+  try {
+    fmt::print("{}\n",
+               make_study(choice.settings, line.options)->compute_row(*choice.case_index).dump(2));
+    return 0;
+  } catch (const std::exception& e) {
+    experiments::print_error("turbulence", e.what());
+    return experiments::kRunFailed;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Dryden turbulence Monte Carlo on the paper's NOE", "turbulence"};
+  CommandLine line;
+  add_options(app, line);
+  if (const auto code = experiments::parse_sweep_command_line(argc, argv, app, line.sweep)) {
     return *code;
   }
-  const auto make_study = [&] {
-    TurbulenceSettings settings = chosen;
-    settings.aircraft = experiments::load_aircraft(options);
-    if (settings.aircraft.actuators) {
-      settings.limits = actuator_limits(*settings.aircraft.actuators);
-    }
-    return std::make_unique<TurbulenceStudy>(settings);
-  };
-  if (case_index) {
-    try {
-      fmt::print("{}\n", make_study()->compute_row(*case_index).dump(2));
-      return 0;
-    } catch (const std::exception& e) {
-      experiments::print_error("turbulence", e.what());
-      return experiments::kRunFailed;
-    }
+  Choice choice;
+  if (const auto code = experiments::check_sweep_command_line(
+          "turbulence", [&] { choice = choose(app, line); })) {
+    return *code;
   }
+  if (choice.case_index) return run_one_case(choice, line);
   return experiments::run_sweep_program(
-      argc, argv, "turbulence", sweep, options.out,
-      [&]() -> std::unique_ptr<SweepStudy> { return make_study(); },
+      argc, argv, "turbulence", line.sweep, line.options.out,
+      [&]() -> std::unique_ptr<SweepStudy> { return make_study(choice.settings, line.options); },
       [](const SweepStudy& study, const SweepRows& rows) {
         print_summary(study.summary(rows.rows));
       });
