@@ -11,6 +11,7 @@ programs wrote, so it needs no compiler and rebuilds in well under a second.
 """
 
 import argparse
+import collections
 import datetime
 import html
 import json
@@ -22,6 +23,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from urllib.parse import quote
 
 SOURCE = Path(__file__).resolve().parent.parent
 
@@ -59,8 +61,24 @@ SECTIONS = [
 RUN_BY_REPORT = {"figures", "check", "compare", "slips", "envelope", "robustness", "scoreboard"}
 
 
-def esc(text):
-    return html.escape(str(text), quote=True)
+# ---- text into HTML: the one place ------------------------------------------------------------
+class Markup(str):
+    """Text that is HTML already: what `markup` and `join` return. Any other value that enters the
+    page goes through `escape`."""
+
+
+def escape(value):
+    return value if isinstance(value, Markup) else Markup(html.escape(str(value), quote=True))
+
+
+def markup(template, *values):
+    """The report's own markup `template` with each `{}` replaced by a value, escaped unless it
+    is Markup."""
+    return Markup(template.format(*(escape(v) for v in values)))
+
+
+def join(parts, between="\n"):
+    return Markup(between.join(escape(p) for p in parts))
 
 
 def number(value, digits=6):
@@ -73,12 +91,111 @@ def number(value, digits=6):
     return str(value)
 
 
-def read_json(path):
+# ---- reading results files: every value by the type it must have -------------------------------
+class ReportInputError(Exception):
+    """A file the report cannot read: the file, the JSON path in it (None: the file as a whole,
+    "": its top level) and what is wrong there."""
+
+    def __init__(self, file, path, problem):
+        self.file, self.path, self.problem = str(file), path, problem
+        super().__init__(f"{self.file}: {self.where()}{problem}")
+
+    def where(self):
+        return "" if self.path is None else f"{self.path or 'the top level'}: "
+
+
+TEXT, NUMBER, INTEGER, BOOLEAN = "a string", "a number", "an integer", "a boolean"
+LIST, OBJECT = "a list", "an object"
+SCALAR, NUMBER_OR_NULL, BOOLEAN_OR_NULL = "a string, a number or a boolean", "a number or null", \
+    "a boolean or null"
+ACCEPTS = {TEXT: {TEXT}, NUMBER: {NUMBER, INTEGER}, INTEGER: {INTEGER}, BOOLEAN: {BOOLEAN},
+           LIST: {LIST}, OBJECT: {OBJECT}, SCALAR: {TEXT, NUMBER, INTEGER, BOOLEAN},
+           NUMBER_OR_NULL: {NUMBER, INTEGER, "null"}, BOOLEAN_OR_NULL: {BOOLEAN, "null"}}
+REQUIRED = object()
+
+
+def kind_of(value):
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return BOOLEAN
+    if isinstance(value, int):
+        return INTEGER if abs(value) < 2.0 ** 1023 else "an integer beyond a double's range"
+    return {float: NUMBER, str: TEXT, list: LIST, dict: OBJECT}[type(value)]
+
+
+class Node:
+    """A JSON value of a file and where it is (the file, the JSON path): each read names the
+    type it expects and raises ReportInputError, naming both, when the value is not of it."""
+
+    def __init__(self, value, file, path="", absent=False):
+        self.value, self.file, self.path, self.absent = value, file, path, absent
+
+    def error(self, problem):
+        return ReportInputError(self.file, self.path, problem)
+
+    def expect(self, kind):
+        """The value: a Node for an object, a list of Nodes for a list."""
+        found = kind_of(self.value)
+        if found not in ACCEPTS[kind]:
+            shown = f", {json.dumps(self.value)[:40]}" if found in (TEXT, NUMBER, INTEGER) else ""
+            raise self.error(f"expected {kind}, found {found}{shown}")
+        if kind == LIST:
+            return [Node(v, self.file, f"{self.path}[{i}]") for i, v in enumerate(self.value)]
+        return self if kind == OBJECT else self.value
+
+    def member(self, key, default=REQUIRED):
+        """The member `key`; a Node of `default`, marked absent, when there is none."""
+        members = self.expect(OBJECT).value
+        path = f"{self.path}.{key}" if self.path else key
+        if key in members:
+            return Node(members[key], self.file, path)
+        if default is REQUIRED:
+            raise ReportInputError(self.file, path, "missing")
+        return Node(default, self.file, path, absent=True)
+
+    def get(self, key, kind, default=REQUIRED):
+        """The member `key` as `kind`; `default` when it is absent (an error without one)."""
+        node = self.member(key, default)
+        if node.absent and (default is None or kind not in (LIST, OBJECT)):
+            return default
+        return node.expect(kind)
+
+    def items(self):
+        return [(key, self.member(key)) for key in self.expect(OBJECT).value]
+
+
+def load_json(path, name):
+    """The JSON file at `path` as a Node (None when there is none); `name` is how notes call it."""
     try:
-        with open(path, encoding="utf-8") as f:
-            return json.load(f)
-    except (OSError, ValueError):
+        data = Path(path).read_bytes()
+    except FileNotFoundError:
         return None
+    except OSError as error:
+        raise ReportInputError(name, None, f"cannot be read ({error.strerror})") from None
+    try:
+        return Node(json.loads(data.decode("utf-8")), name)
+    except UnicodeDecodeError as error:
+        raise ReportInputError(name, None, f"not UTF-8 text (byte {error.start})") from None
+    except RecursionError:
+        raise ReportInputError(name, None, "nested too deeply to read") from None
+    except json.JSONDecodeError as error:
+        raise ReportInputError(name, None, f"not JSON ({error.msg} at line {error.lineno} "
+                                           f"column {error.colno})") from None
+    except ValueError as error:
+        raise ReportInputError(name, None, f"not JSON ({error})") from None
+
+
+def load_text(path, name):
+    """The UTF-8 text file at `path` (None when there is none)."""
+    try:
+        return Path(path).read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        return None
+    except OSError as error:
+        raise ReportInputError(name, None, f"cannot be read ({error.strerror})") from None
+    except UnicodeDecodeError as error:
+        raise ReportInputError(name, None, f"not UTF-8 text (byte {error.start})") from None
 
 
 def command_output(command):
@@ -89,14 +206,39 @@ def command_output(command):
     return done.stdout.strip() if done.returncode == 0 else None
 
 
+Provenance = collections.namedtuple(
+    "Provenance", "version commit dirty compiler build_type flags cpu cores date libraries "
+                  "command_line")
+
+
+def read_provenance(document):
+    """The `provenance` block of a results file, or None when it has none."""
+    block = document.get("provenance", OBJECT, None)
+    if block is None:
+        return None
+    suite, build = block.get("suite", OBJECT, {}), block.get("build", OBJECT, {})
+    machine = block.get("machine", OBJECT, {})
+    return Provenance(
+        version=suite.get("version", TEXT, "?"), commit=suite.get("commit", TEXT, "unknown"),
+        dirty=suite.get("dirty", BOOLEAN_OR_NULL, None),
+        compiler=build.get("compiler", TEXT, "?"), build_type=build.get("build_type", TEXT, ""),
+        flags=build.get("flags", TEXT, "?"), cpu=machine.get("cpu", TEXT, "?"),
+        cores=machine.get("cores", SCALAR, "?"), date=block.get("date_utc", TEXT, "?"),
+        libraries=[(k, v.expect(SCALAR)) for k, v in block.get("libraries", OBJECT, {}).items()],
+        command_line=[a.expect(TEXT) for a in block.get("command_line", LIST, [])])
+
+
 class Report:
     def __init__(self, build, out):
         self.build = Path(build)
         self.results = self.build / "results"
         self.figures = self.build / "figures"
         self.out = Path(out)
-        self.blocks = []  # (section id, file, provenance block or None), for the provenance table
+        # (section id, file, Provenance, None when not recorded, or the ReportInputError)
+        self.blocks = []
         self.failed_runs = {}  # make target -> exit code
+        self.unreadable = []  # the ReportInputError messages, each once
+        self.documents = {}  # results file -> its Node, None or ReportInputError
 
     # ---- what is on disk ------------------------------------------------------------------
     def missing(self, section):
@@ -121,13 +263,44 @@ class Report:
             if done.returncode != 0:
                 self.failed_runs[target] = done.returncode
 
+    def read_json(self, relative):
+        """results/RELATIVE as a Node, None when absent; ReportInputError when unreadable. Read
+        once: every section that reads the file sees the same."""
+        if relative not in self.documents:
+            try:
+                self.documents[relative] = load_json(self.results / relative, f"results/{relative}")
+            except ReportInputError as error:
+                self.documents[relative] = error
+        if isinstance(self.documents[relative], ReportInputError):
+            raise self.documents[relative]
+        return self.documents[relative]
+
+    def read_text(self, relative):
+        return load_text(self.results / relative, f"results/{relative}")
+
     def provenance_of(self, sid, relative):
-        document = read_json(self.results / relative)
-        block = document.get("provenance") if isinstance(document, dict) else None
+        try:
+            block = read_provenance(self.read_json(relative))
+        except ReportInputError as error:
+            self.blocks.append((sid, relative, error))
+            raise
         self.blocks.append((sid, relative, block))
         return block
 
     # ---- pieces of the page ---------------------------------------------------------------
+    def guard(self, write, *args):
+        """write(*args), or in its place the note of the file it cannot read."""
+        try:
+            return write(*args)
+        except ReportInputError as error:
+            return self.unreadable_note(error)
+
+    def unreadable_note(self, error):
+        if str(error) not in self.unreadable:
+            self.unreadable.append(str(error))
+        return markup('<p class="unreadable">Not shown: <code>{}</code> cannot be read: {}{}.</p>',
+                    error.file, error.where(), error.problem)
+
     def image(self, name, alt):
         """The figure copied beside the page (its SVG too, linked), or None when missing."""
         png = self.figures / f"{name}.png"
@@ -135,38 +308,42 @@ class Report:
             return None
         (self.out / "figures").mkdir(parents=True, exist_ok=True)
         shutil.copyfile(png, self.out / "figures" / png.name)
-        tag = f'<img src="figures/{esc(png.name)}" alt="{esc(alt)}" loading="eager">'
+        tag = markup('<img src="figures/{}" alt="{}" loading="eager">', quote(png.name), alt)
         svg = self.figures / f"{name}.svg"
         if svg.exists():
             shutil.copyfile(svg, self.out / "figures" / svg.name)
-            tag = f'<a href="figures/{esc(svg.name)}">{tag}</a>'
+            tag = markup('<a href="figures/{}">{}</a>', quote(svg.name), tag)
         return tag
 
     def missing_note(self, target, what):
-        return (f'<p class="missing">Not made yet: <code>make {esc(target)}</code> makes '
-                f"{esc(what)}.</p>")
+        return markup('<p class="missing">Not made yet: <code>make {}</code> makes {}.</p>',
+                    target, what)
 
     def provenance_line(self, sid, files):
-        blocks = [self.provenance_of(sid, f) for f in files if (self.results / f).exists()]
+        blocks, notes = [], []
+        for relative in files:
+            if (self.results / relative).exists():
+                try:
+                    blocks.append(self.provenance_of(sid, relative))
+                except ReportInputError as error:
+                    notes.append(self.unreadable_note(error))
         known = [b for b in blocks if b]
-        if not blocks:
-            return ""
         if not known:
-            return '<p class="prov">Provenance: not recorded in these results.</p>'
+            line = markup('<p class="prov">Provenance: not recorded in these results.</p>')
+            return join(([line] if blocks else []) + notes)
         commits = sorted({commit_label(b) for b in known})
-        dates = sorted(b.get("date_utc", "?") for b in known)
+        dates = sorted(b.date for b in known)
         when = dates[0] if dates[0] == dates[-1] else f"{dates[0]} to {dates[-1]}"
-        return (f'<p class="prov" data-section="{esc(sid)}">Made by ctol '
-                f"{esc(known[0].get('suite', {}).get('version', '?'))} at "
-                f"{', '.join(f'<code>{esc(c)}</code>' for c in commits)}, {esc(when)} "
-                f'(<a href="#provenance">provenance</a>).</p>')
+        line = markup('<p class="prov" data-section="{}">Made by ctol {} at {}, {} '
+                    '(<a href="#provenance">provenance</a>).</p>', sid, known[0].version,
+                    join((markup("<code>{}</code>", c) for c in commits), ", "), when)
+        return join([line] + notes)
 
 
 def commit_label(block):
-    suite = block.get("suite", {}) if block else {}
-    commit = str(suite.get("commit", "unknown"))
+    commit = block.commit if block else "unknown"
     label = commit[:12] if re.fullmatch(r"[0-9a-f]{40}", commit) else commit
-    if suite.get("dirty") is True:
+    if block and block.dirty is True:
         label += "+dirty"
     return label
 
@@ -182,16 +359,18 @@ def gp_caption(name):
 
 
 def html_table(header, rows, classes=None, caption=None):
-    """A table; never an empty one (the caller shows a sentence instead)."""
+    """A table of cells (escaped unless Markup); never an empty one (the caller shows a
+    sentence instead)."""
     assert rows, "a table without rows"
-    head = "".join(f"<th>{esc(h)}</th>" for h in header)
+    head = join((markup("<th>{}</th>", h) for h in header), "")
     body = []
     for i, row in enumerate(rows):
-        css = f' class="{classes[i]}"' if classes and classes[i] else ""
-        body.append(f"<tr{css}>" + "".join(f"<td>{cell}</td>" for cell in row) + "</tr>")
-    cap = f"<caption>{esc(caption)}</caption>" if caption else ""
-    return (f'<div class="scroll"><table>{cap}<thead><tr>{head}</tr></thead>'
-            f"<tbody>{''.join(body)}</tbody></table></div>")
+        css = markup(' class="{}"', classes[i]) if classes and classes[i] else ""
+        cells = join((markup("<td>{}</td>", cell) for cell in row), "")
+        body.append(markup("<tr{}>{}</tr>", css, cells))
+    cap = markup("<caption>{}</caption>", caption) if caption else ""
+    return markup('<div class="scroll"><table>{}<thead><tr>{}</tr></thead><tbody>{}</tbody>'
+                "</table></div>", cap, head, join(body, ""))
 
 
 def markdown_to_html(text):
@@ -199,11 +378,11 @@ def markdown_to_html(text):
     out, paragraph, table = [], [], []
 
     def inline(s):
-        return re.sub(r"`([^`]+)`", r"<code>\1</code>", esc(s))
+        return Markup(re.sub(r"`([^`]+)`", r"<code>\1</code>", escape(s)))
 
     def flush():
         if paragraph:
-            out.append(f"<p>{inline(' '.join(paragraph))}</p>")
+            out.append(markup("<p>{}</p>", inline(" ".join(paragraph))))
             paragraph.clear()
         if table:
             cells = [[c.strip() for c in line.strip().strip("|").split("|")] for line in table]
@@ -224,7 +403,7 @@ def markdown_to_html(text):
                 flush()
             paragraph.append(line.strip())
     flush()
-    return "\n".join(out)
+    return join(out)
 
 
 def describe_tolerance(comparison, tolerance):
@@ -238,19 +417,43 @@ def describe_tolerance(comparison, tolerance):
 
 
 VERDICT_CLASS = {"pass": "pass", "known discrepancy": "known", "FAIL": "fail"}
+CheckEntry = collections.namedtuple(
+    "CheckEntry", "id quantity paper suite comparison tolerance verdict reason")
+
+
+def check_entries(check):
+    """check.json's entries (an error when it lists none)."""
+    entries = check.member("entries")
+    if not entries.expect(LIST):
+        raise entries.error("empty, no published number to show")
+    return [CheckEntry(id=e.get("id", TEXT), quantity=e.get("quantity", TEXT),
+                       paper=e.get("paper", NUMBER_OR_NULL), suite=e.get("suite", NUMBER_OR_NULL),
+                       comparison=e.get("comparison", TEXT), tolerance=e.get("tolerance", NUMBER),
+                       verdict=e.get("verdict", TEXT),
+                       reason=e.get("known_discrepancy", TEXT, "") or e.get("why", TEXT, ""))
+            for e in entries.expect(LIST)]
 
 
 def check_rows(entries):
     rows, classes = [], []
     for e in entries:
-        reason = e.get("known_discrepancy") or e.get("why", "")
-        rows.append([f"<code>{esc(e['id'])}</code><br><small>{esc(e['quantity'])}</small>",
-                     esc(number(e["paper"])), esc(number(e["suite"])),
-                     esc(describe_tolerance(e["comparison"], e["tolerance"])),
-                     f'<span class="verdict">{esc(e["verdict"])}</span>',
-                     f"<small>{esc(reason)}</small>"])
-        classes.append(VERDICT_CLASS.get(e["verdict"], "fail"))
+        rows.append([markup("<code>{}</code><br><small>{}</small>", e.id, e.quantity),
+                     number(e.paper), number(e.suite),
+                     describe_tolerance(e.comparison, e.tolerance),
+                     markup('<span class="verdict">{}</span>', e.verdict),
+                     markup("<small>{}</small>", e.reason)])
+        classes.append(VERDICT_CLASS.get(e.verdict, "fail"))
     return rows, classes
+
+
+Tally = collections.namedtuple(
+    "Tally", "passed known_discrepancies required_failures settings_checked settings_differing "
+             "settings_mismatches")
+
+
+def check_tally(check):
+    return Tally(*(check.get(key, INTEGER) for key in Tally._fields[:-1]),
+                 [m.expect(TEXT) for m in check.get("settings_mismatches", LIST, [])])
 
 
 # ---- the sections -----------------------------------------------------------------------------
@@ -258,147 +461,169 @@ CHECK_HEADER = ["quantity", "paper", "reproduced", "tolerance", "verdict",
                 "why / known discrepancy"]
 
 
+def figure_entries(r):
+    """check.json's entries by the results file of their number; None without check.json."""
+    check = r.read_json("check.json")
+    if check is None:
+        return None
+    paper = load_json(SOURCE / "paper_figures" / "paper_values.json",
+                      "paper_figures/paper_values.json")
+    file_of = {e.get("id", TEXT): e.get("suite", OBJECT).get("file", TEXT)
+               for e in (paper.get("entries", LIST) if paper else [])}
+    by_file = {}
+    for e in check_entries(check):
+        by_file.setdefault(file_of.get(e.id), []).append(e)
+    return by_file
+
+
+def figure_numbers(r, results_file, by_file):
+    if results_file is None:
+        return markup('<p class="note">The same run as the figure before; its numbers are '
+                    "listed there.</p>")
+    if by_file is None:
+        return r.missing_note(
+            "check", "the reproduced values beside the published ones (check.json)")
+    if not by_file.get(results_file):
+        return markup('<p class="note">The paper prints no number for this figure: its curves '
+                    "are compared by eye.</p>")
+    rows, classes = check_rows(by_file[results_file])
+    return html_table(CHECK_HEADER, rows, classes)
+
+
 def section_figures(r):
-    check = read_json(r.results / "check.json")
-    paper = read_json(SOURCE / "paper_figures" / "paper_values.json") or {"entries": []}
-    file_of = {e["id"]: e["suite"]["file"] for e in paper.get("entries", [])}
     parts = [r.provenance_line("figures", ["fig2/metrics.json", "fig5/metrics.json",
                                            "fig6/metrics.json"])]
+    try:
+        by_file = figure_entries(r)
+    except ReportInputError as error:  # the figures are shown, without their numbers
+        parts.append(r.unreadable_note(error))
+        by_file = False
     for name, results_file in PAPER_FIGURES:
         caption = gp_caption(name)
         image = r.image(name, caption)
-        parts.append(f'<figure id="{name}" class="paper-figure">')
-        parts.append(image or r.missing_note("figures", f"{name}.png"))
-        parts.append(f"<figcaption>{esc(caption)}</figcaption>")
-        if results_file is None:
-            parts.append("<p class=\"note\">The same run as the figure before; its numbers are "
-                         "listed there.</p>")
-        elif check is None:
-            parts.append(r.missing_note(
-                "check", "the reproduced values beside the published ones (check.json)"))
-        else:
-            entries = [e for e in check["entries"] if file_of.get(e["id"]) == results_file]
-            if entries:
-                rows, classes = check_rows(entries)
-                parts.append(html_table(CHECK_HEADER, rows, classes))
-            else:
-                parts.append("<p class=\"note\">The paper prints no number for this figure: "
-                             "its curves are compared by eye.</p>")
-        parts.append("</figure>")
-    return "\n".join(parts)
+        parts.append(markup('<figure id="{}" class="paper-figure">\n{}\n'
+                            "<figcaption>{}</figcaption>", name,
+                            image or r.missing_note("figures", f"{name}.png"), caption))
+        if by_file is not False:
+            parts.append(figure_numbers(r, results_file, by_file))
+        parts.append(markup("</figure>"))
+    return join(parts)
 
 
 def section_check(r):
-    check = read_json(r.results / "check.json")
+    check = r.read_json("check.json")
     if check is None:
         return r.missing_note("check", "check.json")
+    tally, entries = check_tally(check), check_entries(check)
     parts = [r.provenance_line("check", ["check.json", "model/metrics.json",
                                          "gains/metrics.json"])]
-    parts.append(
-        f'<p class="tally"><span class="pass">{check["passed"]} passed</span> '
-        f'<span class="known">{check["known_discrepancies"]} known discrepancies</span> '
-        f'<span class="fail">{check["required_failures"]} required failures</span>; '
-        f'{check["settings_checked"] - check["settings_differing"]} of '
-        f'{check["settings_checked"]} settings as the paper ran them.</p>')
-    rows, classes = check_rows(check["entries"])
+    parts.append(markup(
+        '<p class="tally"><span class="pass">{} passed</span> '
+        '<span class="known">{} known discrepancies</span> '
+        '<span class="fail">{} required failures</span>; {} of {} settings as the paper ran '
+        "them.</p>", tally.passed, tally.known_discrepancies, tally.required_failures,
+        tally.settings_checked - tally.settings_differing, tally.settings_checked))
+    rows, classes = check_rows(entries)
     parts.append(html_table(CHECK_HEADER, rows, classes))
-    for line in check.get("settings_mismatches", []):
-        parts.append(f'<p class="fail">setting {esc(line)}: not the paper\'s setting</p>')
-    parts.append("<p class=\"note\">A known discrepancy is explained in "
-                 "<code>paper_figures/paper_values.json</code> and does not fail "
-                 "<code>make check</code>.</p>")
-    return "\n".join(parts)
+    for line in tally.settings_mismatches:
+        parts.append(markup('<p class="fail">setting {}: not the paper\'s setting</p>', line))
+    parts.append(markup('<p class="note">A known discrepancy is explained in '
+                      "<code>paper_figures/paper_values.json</code> and does not fail "
+                      "<code>make check</code>.</p>"))
+    return join(parts)
 
 
 def section_markdown(r, sid, target, figure):
-    table = r.results / sid / "table.md"
     parts = [r.provenance_line(sid, [f"{sid}/metrics.json"])]
     image = r.image(figure, gp_caption(figure))
-    parts.append(f"<figure>{image or r.missing_note(target, f'{figure}.png')}"
-                 f"<figcaption>{esc(gp_caption(figure))}</figcaption></figure>")
-    if table.exists():
-        parts.append(markdown_to_html(table.read_text(encoding="utf-8")))
-    else:
-        parts.append(r.missing_note(target, f"{sid}/table.md"))
-    return "\n".join(parts)
+    parts.append(markup("<figure>{}<figcaption>{}</figcaption></figure>",
+                      image or r.missing_note(target, f"{figure}.png"), gp_caption(figure)))
+    text = r.read_text(f"{sid}/table.md")
+    parts.append(r.missing_note(target, f"{sid}/table.md") if text is None
+                 else markdown_to_html(text))
+    return join(parts)
 
 
 def study_header(r, sid):
-    """A study's provenance line and figure, and its metrics.json (None, noted, when missing)."""
-    metrics = read_json(r.results / sid / "metrics.json")
+    """A study's summary (None when metrics.json is missing) and its provenance line and figure
+    (with the note of the missing file)."""
+    metrics = r.read_json(f"{sid}/metrics.json")
+    summary = metrics.get("summary", OBJECT) if metrics is not None else None
     parts = [r.provenance_line(sid, [f"{sid}/metrics.json"])]
     image = r.image(sid, gp_caption(sid))
-    parts.append(f"<figure>{image or r.missing_note(sid, f'{sid}.png')}"
-                 f"<figcaption>{esc(gp_caption(sid))}</figcaption></figure>")
+    parts.append(markup("<figure>{}<figcaption>{}</figcaption></figure>",
+                      image or r.missing_note(sid, f"{sid}.png"), gp_caption(sid)))
     if metrics is None:
         parts.append(r.missing_note(sid, f"{sid}/metrics.json"))
-    return metrics, parts
+    return summary, parts
 
 
 def section_envelope(r):
-    metrics, parts = study_header(r, "envelope")
-    if metrics is None:
-        return "\n".join(parts)
-    summary = metrics["summary"]
-    boundary = summary.get("largest_ok_height_m_per_duration", [])
+    summary, parts = study_header(r, "envelope")
+    if summary is None:
+        return join(parts)
+    boundary = summary.get("largest_ok_height_m_per_duration", LIST, [])
     if boundary:
-        columns = [k for k in boundary[0] if k != "duration_s"]
-        rows = [[esc(number(b["duration_s"], 4))] + [esc(number(b.get(c), 4)) for c in columns]
-                for b in boundary]
+        columns = [k for k, _ in boundary[0].items() if k != "duration_s"]
+        rows = [[number(b.get("duration_s", NUMBER), 4)]
+                + [number(b.get(c, NUMBER_OR_NULL, None), 4) for c in columns] for b in boundary]
         parts.append(html_table(["duration T (s)"] + columns, rows,
                                 caption="The boundary: the largest height H (m) each method "
                                         "tracks at each duration (- where none)"))
-    classes = summary.get("classes", {})
+    classes = {method: {k: v.expect(INTEGER) for k, v in counts.items()}
+               for method, counts in summary.get("classes", OBJECT, {}).items()}
     if classes:
         kinds = sorted({k for c in classes.values() for k in c})
-        rows = [[esc(method)] + [esc(counts.get(k, 0)) for k in kinds]
-                for method, counts in classes.items()]
-        parts.append(html_table(["method"] + kinds, rows,
-                                caption=f"Cells by outcome, of {summary.get('cells', '?')}"))
-    inversions = summary.get("inversions", {})
+        rows = [[method] + [counts.get(k, 0) for k in kinds] for method, counts in classes.items()]
+        parts.append(html_table(["method"] + kinds, rows, caption="Cells by outcome, of "
+                                f"{summary.get('cells', SCALAR, '?')}"))
+    inversions = summary.get("inversions", OBJECT, {}).items()
     if inversions:
-        rows = [[esc(k.replace("_", " ")), esc(v)] for k, v in inversions.items()]
+        rows = [[k.replace("_", " "), v.expect(SCALAR)] for k, v in inversions]
         parts.append(html_table(["stable inversion", "cells"], rows))
-    return "\n".join(parts)
+    return join(parts)
+
+
+def percentile_cells(entry):
+    p = entry.get("max_total_error_m", OBJECT)
+    return [number(p.get(name, NUMBER_OR_NULL, None), 4) for name in ("p50", "p90", "p99")]
 
 
 def section_robustness(r):
-    metrics, parts = study_header(r, "robustness")
-    if metrics is None:
-        return "\n".join(parts)
-    summary = metrics["summary"]
+    summary, parts = study_header(r, "robustness")
+    if summary is None:
+        return join(parts)
     rows = []
-    for method, nominal in summary.get("nominal", {}).items():
-        rows.append([esc(method), "0 (nominal)", esc(number(nominal["max_total_error_m"], 4)),
-                     "", "", esc(nominal["class"])])
-        for s in summary.get("per_sigma", {}).get(method, []):
-            p = s["max_total_error_m"]
-            rows.append([esc(method), f"{100 * s['sigma']:g} %", esc(number(p.get("p50"), 4)),
-                         esc(number(p.get("p90"), 4)), esc(number(p.get("p99"), 4)),
-                         f"{100 * s['fraction_diverged']:.1f} % diverged of {s['samples']}"])
+    per_sigma = summary.get("per_sigma", OBJECT, {})
+    for method, nominal in summary.get("nominal", OBJECT, {}).items():
+        rows.append([method, "0 (nominal)",
+                     number(nominal.get("max_total_error_m", NUMBER_OR_NULL, None), 4), "", "",
+                     nominal.get("class", TEXT)])
+        for s in per_sigma.get(method, LIST, []):
+            rows.append([method, f"{100 * s.get('sigma', NUMBER):g} %"] + percentile_cells(s)
+                        + [f"{100 * s.get('fraction_diverged', NUMBER):.1f} % diverged of "
+                           f"{s.get('samples', SCALAR)}"])
     if rows:
         parts.append(html_table(["method", "sigma", "p50 (m)", "p90 (m)", "p99 (m)", "outcome"],
                                 rows, caption="Max total error: percentiles over the samples"))
-    return "\n".join(parts)
+    return join(parts)
 
 
 def section_turbulence(r):
-    metrics, parts = study_header(r, "turbulence")
-    if metrics is None:
-        return "\n".join(parts)
+    summary, parts = study_header(r, "turbulence")
+    if summary is None:
+        return join(parts)
     rows = []
-    for method, per_intensity in metrics["summary"].get("per_intensity", {}).items():
-        for s in per_intensity:
-            p = s["max_total_error_m"]
-            rows.append([esc(method), esc(s["intensity"]), esc(number(p.get("p50"), 4)),
-                         esc(number(p.get("p90"), 4)), esc(number(p.get("p99"), 4)),
-                         f"{100 * s['fraction_diverged']:.1f} %",
-                         f"{100 * s['fraction_beyond_limits']:.1f} %"])
+    for method, per_intensity in summary.get("per_intensity", OBJECT, {}).items():
+        for s in per_intensity.expect(LIST):
+            rows.append([method, s.get("intensity", SCALAR)] + percentile_cells(s)
+                        + [f"{100 * s.get('fraction_diverged', NUMBER):.1f} %",
+                           f"{100 * s.get('fraction_beyond_limits', NUMBER):.1f} %"])
     if rows:
         parts.append(html_table(["method", "turbulence", "p50 (m)", "p90 (m)", "p99 (m)",
                                  "diverged", "controls beyond limits"], rows,
                                 caption="Max total error: percentiles over the realisations"))
-    return "\n".join(parts)
+    return join(parts)
 
 
 def section_scoreboard(r):
@@ -410,49 +635,57 @@ def section_scoreboard(r):
     jsons = [str(p.relative_to(r.results)) for p in files if p.suffix == ".json"]
     parts.append(r.provenance_line("scoreboard", jsons))
     for name in sorted({p.stem for p in r.figures.glob("scoreboard*.png")}):
-        parts.append(f"<figure>{r.image(name, name)}<figcaption>{esc(name)}</figcaption></figure>")
+        parts.append(markup("<figure>{}<figcaption>{}</figcaption></figure>", r.image(name, name),
+                          name))
     for p in files:
         if p.suffix == ".md":
-            parts.append(f"<h3>{esc(p.relative_to(folder))}</h3>")
-            parts.append(markdown_to_html(p.read_text(encoding="utf-8")))
+            parts.append(markup("<h3>{}</h3>", p.relative_to(folder)))
+            parts.append(r.guard(lambda p=p: markdown_to_html(
+                r.read_text(str(p.relative_to(r.results))) or "")))
     if len(parts) == 1:
-        rows = [[f"<code>{esc(p.relative_to(r.results))}</code>"] for p in files]
+        rows = [[markup("<code>{}</code>", p.relative_to(r.results))] for p in files]
         parts.append(html_table(["results file"], rows) if rows else
                      r.missing_note("scoreboard", "the scoreboard's files"))
-    return "\n".join(parts)
+    return join(parts)
 
 
 def bench_rows(bench):
     rows = []
-    for b in bench.get("benchmarks", []):
-        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+    for b in bench.get("benchmarks", LIST, []):
+        aggregate = b.get("aggregate_name", TEXT, None)
+        if b.get("run_type", TEXT, None) == "aggregate" and aggregate != "median":
             continue
-        name = b.get("run_name", b["name"])
-        rows.append([f"<code>{esc(name)}</code>", esc(number(b.get("real_time"), 4)),
-                     esc(number(b.get("cpu_time"), 4)), esc(b.get("time_unit", "ns")),
-                     esc(b.get("aggregate_name", "single run"))])
+        name = b.get("run_name", TEXT, None) or b.get("name", TEXT)
+        rows.append([markup("<code>{}</code>", name),
+                     number(b.get("real_time", NUMBER_OR_NULL, None), 4),
+                     number(b.get("cpu_time", NUMBER_OR_NULL, None), 4),
+                     b.get("time_unit", TEXT, "ns"), aggregate or "single run"])
     return rows
 
 
+def timing_context(bench):
+    context = bench.get("context", OBJECT, {})
+    load = ", ".join(number(x.expect(NUMBER), 3) for x in context.get("load_avg", LIST, []))
+    return markup('<p class="prov">Timed {} on {}: {} CPUs at {} MHz, load {}, library build '
+                "{}.</p>", context.get("date", TEXT, "?"), context.get("host_name", TEXT, "?"),
+                context.get("num_cpus", SCALAR, "?"), context.get("mhz_per_cpu", SCALAR, "?"),
+                load or "?", context.get("library_build_type", TEXT, "?"))
+
+
 def section_performance(r):
-    bench = read_json(r.results / "bench.json")
+    bench = r.read_json("bench.json")
     if bench is None:
         return r.missing_note(
             "bench", "the timings (results/bench.json) and the work-precision diagram")
-    parts = [r.provenance_line("performance", ["work_precision.json"])]
-    context = bench.get("context", {})
-    parts.append(f"<p class=\"prov\">Timed {esc(context.get('date', '?'))} on "
-                 f"{esc(context.get('host_name', '?'))}: {esc(context.get('num_cpus', '?'))} CPUs "
-                 f"at {esc(context.get('mhz_per_cpu', '?'))} MHz, load "
-                 f"{esc(', '.join(number(x, 3) for x in context.get('load_avg', [])) or '?')}, "
-                 f"library build {esc(context.get('library_build_type', '?'))}.</p>")
+    parts = [r.provenance_line("performance", ["work_precision.json"]), timing_context(bench)]
     rows = bench_rows(bench)
     if rows:
         parts.append(html_table(["benchmark", "wall", "CPU", "unit", "statistic"], rows))
     image = r.image("work_precision", gp_caption("work_precision"))
-    parts.append(f"<figure>{image or r.missing_note('bench', 'work_precision.png')}"
-                 f"<figcaption>{esc(gp_caption('work_precision'))}</figcaption></figure>")
-    return "\n".join(parts)
+    parts.append(markup("<figure>{}<figcaption>{}</figcaption></figure>",
+                      image or r.missing_note("bench", "work_precision.png"),
+                      gp_caption("work_precision")))
+    return join(parts)
 
 
 # ---- provenance -------------------------------------------------------------------------------
@@ -461,7 +694,7 @@ def cpu_model():
         for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
             if line.startswith("model name"):
                 return line.split(":", 1)[1].strip()
-    except OSError:
+    except (OSError, UnicodeDecodeError):
         pass
     return "unknown"
 
@@ -473,17 +706,33 @@ def this_page_rows(argv):
         head += " (uncommitted changes)"
     gnuplot = command_output(["gnuplot", "--version"]) or "not found"
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
-    return [["date (UTC)", esc(now)],
-            ["source tree", f"<code>{esc(head)}</code>"],
-            ["gnuplot (the figures)", esc(gnuplot)],
-            ["python", esc(sys.version.split()[0])],
-            ["CPU", f"{esc(cpu_model())}, {os.cpu_count()} hardware threads"],
-            ["command line", f"<code>{esc(shlex.join(argv))}</code>"]]
+    return [["date (UTC)", now],
+            ["source tree", markup("<code>{}</code>", head)],
+            ["gnuplot (the figures)", gnuplot],
+            ["python", sys.version.split()[0]],
+            ["CPU", f"{cpu_model()}, {os.cpu_count()} hardware threads"],
+            ["command line", markup("<code>{}</code>", shlex.join(argv))]]
 
 
 def majority_commit(blocks):
-    labels = [commit_label(b) for _, _, b in blocks if b]
+    labels = [commit_label(b) for _, _, b in blocks if isinstance(b, Provenance)]
     return max(set(labels), key=labels.count) if labels else None
+
+
+def provenance_row(sid, relative, block, reference):
+    """The provenance table's row of one results file, and its class."""
+    code = markup("<code>{}</code>", relative)
+    if isinstance(block, ReportInputError):
+        return [sid, code, "unreadable", "", "", "", block.where() + block.problem], "fail"
+    if not block:
+        return [sid, code, "not recorded", "", "", "", ""], "known"
+    label = commit_label(block)
+    differs = markup(" <strong>differs</strong>") if label != reference else ""
+    return ([sid, code, markup("<code>{}</code>{}", label, differs),
+             f"{block.version}, {block.compiler} {block.build_type}",
+             f"{block.cpu} ({block.cores})", block.date,
+             markup("<code>{}</code>", shlex.join(block.command_line))],
+            "fail" if label != reference else "")
 
 
 def section_provenance(r, argv):
@@ -495,37 +744,24 @@ def section_provenance(r, argv):
         if relative in seen:
             continue
         seen.add(relative)
-        if not block:
-            rows.append([esc(sid), f"<code>{esc(relative)}</code>", "not recorded", "", "", "", ""])
-            classes.append("known")
-            continue
-        build = block.get("build", {})
-        machine = block.get("machine", {})
-        label = commit_label(block)
-        libs = ", ".join(f"{k} {v}" for k, v in block.get("libraries", {}).items())
-        libraries.setdefault(libs, []).append(relative)
-        command = block.get("command_line", [])
-        rows.append([esc(sid), f"<code>{esc(relative)}</code>",
-                     f"<code>{esc(label)}</code>"
-                     + (" <strong>differs</strong>" if label != reference else ""),
-                     esc(f"{block.get('suite', {}).get('version', '?')}, "
-                         f"{build.get('compiler', '?')} {build.get('build_type', '')}"),
-                     esc(f"{machine.get('cpu', '?')} ({machine.get('cores', '?')})"),
-                     esc(block.get("date_utc", "?")),
-                     f"<code>{esc(shlex.join(command))}</code>"])
-        classes.append("fail" if label != reference else "")
+        row, css = provenance_row(sid, relative, block, reference)
+        rows.append(row)
+        classes.append(css)
+        if isinstance(block, Provenance):
+            libs = ", ".join(f"{k} {v}" for k, v in block.libraries)
+            libraries.setdefault(libs, []).append(relative)
     if rows:
         parts.append(html_table(["section", "results file", "commit", "suite, compiler",
                                  "CPU (threads)", "date (UTC)", "command line"], rows, classes))
     else:
-        parts.append("<p class=\"missing\">No results yet: the sections above name the targets "
-                     "that make them.</p>")
-    flags = {b.get("build", {}).get("flags", "?") for _, _, b in r.blocks if b}
-    extra = [[esc(libs), esc(", ".join(files))] for libs, files in libraries.items()]
-    extra += [[f"flags <code>{esc(f)}</code>", ""] for f in sorted(flags)]
+        parts.append(markup('<p class="missing">No results yet: the sections above name the '
+                          "targets that make them.</p>"))
+    flags = {b.flags for _, _, b in r.blocks if isinstance(b, Provenance)}
+    extra = [[libs, ", ".join(files)] for libs, files in libraries.items()]
+    extra += [[markup("flags <code>{}</code>", f), ""] for f in sorted(flags)]
     if extra:
         parts.append(html_table(["libraries and flags", "results files"], extra))
-    return "\n".join(parts)
+    return join(parts)
 
 
 def section_badges(r):
@@ -533,7 +769,7 @@ def section_badges(r):
     reference = majority_commit(r.blocks)
     badges = {}
     for sid, _, block in r.blocks:
-        if block and commit_label(block) != reference:
+        if isinstance(block, Provenance) and commit_label(block) != reference:
             badges.setdefault(sid, set()).add(commit_label(block))
     return reference, badges
 
@@ -566,6 +802,7 @@ tr.fail td, span.fail, p.fail { background: var(--fail); }
 .tally span { padding: 0.1rem 0.5rem; border-radius: 3px; margin-right: 0.3rem; }
 .verdict { font-weight: 600; white-space: nowrap; }
 .missing { background: #f1f1f4; border-left: 4px solid #888; padding: 0.5rem 0.8rem; }
+.unreadable { background: var(--fail); border-left: 4px solid #b00; padding: 0.5rem 0.8rem; }
 .prov { font-size: 0.85rem; color: #555; }
 .flag { background: var(--fail); padding: 0.1rem 0.4rem; border-radius: 3px; font-size: 0.8rem;
         font-weight: normal; }
@@ -584,51 +821,74 @@ tr.fail td, span.fail, p.fail { background: var(--fail); }
 
 
 def verdict_summary(r):
-    check = read_json(r.results / "check.json")
+    check = r.read_json("check.json")
     if check is None:
-        return "<p>The verdict: <code>make check</code> has not run yet.</p>"
-    state = "fail" if check["required_failures"] else "pass"
-    return (f'<p class="tally">The verdict: <span class="{state}">'
-            f'{"reproduces" if state == "pass" else "does not reproduce"}</span> '
-            f'{check["passed"]} of {len(check["entries"])} published numbers pass, '
-            f'{check["known_discrepancies"]} are known discrepancies, '
-            f'{check["required_failures"]} required failures '
-            f'(<a href="#check">the table</a>).</p>')
+        return markup("<p>The verdict: <code>make check</code> has not run yet.</p>")
+    tally, entries = check_tally(check), check_entries(check)
+    state = "fail" if tally.required_failures else "pass"
+    return markup('<p class="tally">The verdict: <span class="{}">{}</span> {} of {} published '
+                "numbers pass, {} are known discrepancies, {} required failures "
+                '(<a href="#check">the table</a>).</p>', state,
+                "reproduces" if state == "pass" else "does not reproduce", tally.passed,
+                len(entries), tally.known_discrepancies, tally.required_failures)
+
+
+def commits_banner(reference, badges):
+    if not badges:
+        return None
+    sections = join((markup('<a href="#{}">{}</a> from {}', sid, sid,
+                          join((markup("<code>{}</code>", c) for c in sorted(cs)), ", "))
+                     for sid, cs in badges.items()), "; ")
+    return markup('<p class="banner">Sections made by different commits: most results are from '
+                "<code>{}</code>; {}.</p>", reference, sections)
+
+
+RENDERERS = {"figures": section_figures, "check": section_check,
+             "compare": lambda r: section_markdown(r, "compare", "compare", "compare"),
+             "slips": lambda r: section_markdown(r, "slips", "slips", "slips"),
+             "envelope": section_envelope, "robustness": section_robustness,
+             "preview": lambda r: section_markdown(r, "preview", "preview", "preview"),
+             "turbulence": section_turbulence,
+             "scoreboard": section_scoreboard, "performance": section_performance}
 
 
 def render(r, argv):
-    renderers = {"figures": section_figures, "check": section_check,
-                 "compare": lambda rr: section_markdown(rr, "compare", "compare", "compare"),
-                 "slips": lambda rr: section_markdown(rr, "slips", "slips", "slips"),
-                 "envelope": section_envelope, "robustness": section_robustness,
-                 "preview": lambda rr: section_markdown(rr, "preview", "preview", "preview"),
-                 "turbulence": section_turbulence,
-                 "scoreboard": section_scoreboard, "performance": section_performance}
-    bodies = {sid: renderers[sid](r) for sid, *_ in SECTIONS}
+    # Each section in its own guard: one whose file cannot be read shows that in its place.
+    bodies = {sid: r.guard(RENDERERS[sid], r) for sid, *_ in SECTIONS}
     reference, badges = section_badges(r)
-    toc = "".join(f'<li><a href="#{sid}">{esc(title)}</a></li>' for sid, title, *_ in SECTIONS)
-    toc += '<li><a href="#provenance">Provenance</a></li>'
-    out = [f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-           f"<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
-           f"<title>ctol report</title><style>{CSS}</style></head><body>",
-           "<header><h1>Aggressive longitudinal aircraft trajectory tracking: the report</h1>",
-           "<p>Al-Hiddabi and McClamroch's figures reproduced by the suite, every published "
-           "number against the reproduced one, the method comparison, the studies and the "
-           "timings, each with what made it.</p>", verdict_summary(r)]
-    if badges:
-        out.append(f'<p class="banner">Sections made by different commits: most results are '
-                   f"from <code>{esc(reference)}</code>; "
-                   + "; ".join(f'<a href="#{sid}">{esc(sid)}</a> from '
-                               + ", ".join(f"<code>{esc(c)}</code>" for c in sorted(cs))
-                               for sid, cs in badges.items()) + ".</p>")
-    out.append(f"<nav><ol>{toc}</ol></nav></header><main>")
+    toc = join((markup('<li><a href="#{}">{}</a></li>', sid, title)
+                for sid, title, *_ in SECTIONS), "")
+    out = [markup('<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+                '<meta name="viewport" content="width=device-width, initial-scale=1">'
+                "<title>ctol report</title><style>{}</style></head><body>", Markup(CSS)),
+           markup("<header><h1>Aggressive longitudinal aircraft trajectory tracking: the "
+                "report</h1>"),
+           markup("<p>Al-Hiddabi and McClamroch's figures reproduced by the suite, every "
+                "published number against the reproduced one, the method comparison, the "
+                "studies and the timings, each with what made it.</p>"),
+           r.guard(verdict_summary, r)]
+    banner = commits_banner(reference, badges)
+    if banner:
+        out.append(banner)
+    out.append(markup('<nav><ol>{}<li><a href="#provenance">Provenance</a></li></ol></nav>'
+                    "</header><main>", toc))
     for sid, title, *_ in SECTIONS:
-        flag = (f' <span class="flag">made by {esc(", ".join(sorted(badges[sid])))}</span>'
+        flag = (markup(' <span class="flag">made by {}</span>', ", ".join(sorted(badges[sid])))
                 if sid in badges else "")
-        out.append(f'<section id="{sid}"><h2>{esc(title)}{flag}</h2>\n{bodies[sid]}</section>')
-    out.append(f'<section id="provenance"><h2>Provenance</h2>\n{section_provenance(r, argv)}'
-               "</section></main></body></html>\n")
-    return "\n".join(out)
+        out.append(markup('<section id="{}"><h2>{}{}</h2>\n{}</section>', sid, title, flag,
+                        bodies[sid]))
+    out.append(markup('<section id="provenance"><h2>Provenance</h2>\n{}</section></main></body>'
+                    "</html>\n", section_provenance(r, argv)))
+    return join(out)
+
+
+def write_page(report, argv):
+    if (report.out / "figures").exists():
+        shutil.rmtree(report.out / "figures")  # no image of an earlier page stays
+    report.out.mkdir(parents=True, exist_ok=True)
+    page = render(report, argv)
+    (report.out / "index.html.tmp").write_text(page, encoding="utf-8")
+    os.replace(report.out / "index.html.tmp", report.out / "index.html")
 
 
 def main(argv):
@@ -645,22 +905,18 @@ def main(argv):
     started = time.monotonic()
     if not args.no_run:
         report.run_missing()
-    if (report.out / "figures").exists():
-        shutil.rmtree(report.out / "figures")  # no image of an earlier page stays
-    report.out.mkdir(parents=True, exist_ok=True)
-    page = render(report, argv)
-    (report.out / "index.html.tmp").write_text(page, encoding="utf-8")
-    os.replace(report.out / "index.html.tmp", report.out / "index.html")
+    write_page(report, argv)
     for section in SECTIONS:
         gone = report.missing(section)
         if gone:
             print(f"report: {section[0]}: missing {', '.join(gone)} (make {section[2]})")
     print(f"report: wrote {report.out / 'index.html'} in {time.monotonic() - started:.1f} s")
+    for problem in report.unreadable:
+        print(f"report: error: {problem}", file=sys.stderr)
     if report.failed_runs:
         failed = ", ".join(f"make {t} (exit {c})" for t, c in report.failed_runs.items())
         print(f"report: error: {failed} failed; the page shows what it left", file=sys.stderr)
-        return 1
-    return 0
+    return 1 if report.failed_runs or report.unreadable else 0
 
 
 if __name__ == "__main__":

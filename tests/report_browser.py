@@ -4,9 +4,11 @@ pipe (--remote-debugging-pipe: JSON messages ending in NUL on file descriptors 3
 websocket library is needed).
 
   report_browser.py check PAGE [--screenshot PNG]   every image loaded (naturalWidth > 0), no
-      console error, every table has rows, every internal link resolves; a full-page screenshot
+      console error, every table has rows, every internal link resolves, no script element, event
+      handler or javascript: link; a full-page screenshot
   report_browser.py catches-faults PAGE             the checks fail on copies of the page with an
-      image removed, a table emptied, a link broken and a script error, and pass on the page
+      image removed, a table emptied, a link broken, a script error, an event handler and an
+      alert, and pass on the page
   report_browser.py self-test                        as catches-faults, on a small page of its own
 
 Exit 0 when the checks pass, 1 when they fail, 77 (CTest's skip) when no Chromium is installed
@@ -85,7 +87,16 @@ class Browser:
                 if "error" in reply:
                     raise RuntimeError(f"{method}: {reply['error']}")
                 return reply.get("result", {})
-            self.events.append(reply)
+            self.keep(reply)
+
+    def keep(self, event):
+        """Keeps an event for the checks; a dialog (alert, confirm) is dismissed at once, as it
+        would stop the page until answered."""
+        self.events.append(event)
+        if event.get("method") == "Page.javascriptDialogOpening":
+            message = {"id": -len(self.events), "method": "Page.handleJavaScriptDialog",
+                       "params": {"accept": False}, "sessionId": event.get("sessionId")}
+            os.write(self.to_browser, json.dumps(message).encode() + b"\0")
 
     def read(self, deadline):
         while b"\0" not in self.buffer:
@@ -104,7 +115,7 @@ class Browser:
             for i, event in enumerate(self.events):
                 if event.get("method") == method:
                     return self.events.pop(i)
-            self.events.append(self.read(deadline))
+            self.keep(self.read(deadline))
 
     def close(self):
         try:
@@ -135,6 +146,9 @@ INSPECT = """
     fragments: anchors.filter(h => h.startsWith('#')).map(h => ({
       href: h, found: !!document.getElementById(decodeURIComponent(h.slice(1)))})),
     files: anchors.filter(h => !h.startsWith('#') && !/^[a-z]+:/i.test(h)),
+    scripts: document.scripts.length + [...document.querySelectorAll('*')].filter(e =>
+        [...e.attributes].some(a => a.name.startsWith('on'))).length
+        + anchors.filter(h => /^\s*javascript:/i.test(h)).length,
     height: Math.ceil(document.documentElement.scrollHeight)
   });
 })()
@@ -184,6 +198,8 @@ def console_errors(events):
         elif method == "Runtime.consoleAPICalled" and params.get("type") in ("error", "assert"):
             errors.append(" ".join(str(a.get("value", a.get("description", "")))
                                    for a in params.get("args", [])))
+        elif method == "Page.javascriptDialogOpening":
+            errors.append(f"{params.get('type', 'a')} dialog: {params.get('message')}")
         elif method == "Log.entryAdded" and params.get("entry", {}).get("level") == "error":
             entry = params["entry"]
             errors.append(f"{entry.get('text')} {entry.get('url', '')}".strip())
@@ -208,6 +224,9 @@ def problems_of(page, facts, errors):
         path = unquote(urlparse(href).path)
         if not (folder / path).exists():
             found.append(f"link {href} names no file beside the page")
+    if facts["scripts"]:
+        found.append(f"{facts['scripts']} script elements, event handlers or javascript: links "
+                     "(the report writes none: markup from a results file)")
     found += [f"console error: {e}" for e in errors]
     return found
 
@@ -277,6 +296,10 @@ FAULTS = [
     ("a script error", lambda folder, text: text.replace(
         "</body>", "<script>throw new Error('fault injected')</script></body>"),
      "console error"),
+    ("an event handler", lambda folder, text: text.replace(
+        "</body>", '<b onmouseover="void 0">x</b></body>'), "event handlers"),
+    ("an alert", lambda folder, text: text.replace(
+        "</body>", "<script>alert('fault injected')</script></body>"), "alert dialog"),
 ]
 
 
@@ -334,8 +357,9 @@ def main(argv):
                 failures = catches_faults(browser, argv[2])
         finally:
             browser.close()
-    for line in failures:
-        print(f"report_browser: FAIL {line}")
+    if mode != "check":  # check() has printed its lines
+        for line in failures:
+            print(f"report_browser: FAIL {line}")
     return 1 if failures else 0
 
 

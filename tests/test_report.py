@@ -3,7 +3,14 @@
 shows no image, the check table is coloured by verdict, and sections made by different commits
 are flagged. Standard library only (unittest)."""
 
+import contextlib
+import html
+import importlib.util
+import io
 import json
+import os
+import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -132,6 +139,310 @@ class Report(unittest.TestCase):
         self.assertIn("<td><code>BM_A</code></td><td>1.5</td><td>1.25</td>", page)
         self.assertNotIn("<td>2</td>", page)
         self.assertIn("<code>make bench</code>", page)  # the work-precision diagram is missing
+
+
+# ---- hostile results files ----------------------------------------------------------------------
+MARK = '"><script>x</script>'
+
+
+def load_report():
+    spec = importlib.util.spec_from_file_location("ctol_report_under_test", REPORT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    module.command_output = lambda command: None  # no git or gnuplot per page
+    return module
+
+
+def percentiles(value):
+    return {"p50": value, "p90": 2 * value, "p99": None}
+
+
+def full_results():
+    """A results tree holding every file and every field the report reads (relative path ->
+    JSON document, or text for a .md file)."""
+    tree = {name: {"provenance": provenance("a" * 40)} for name in (
+        "fig2/metrics.json", "fig5/metrics.json", "fig6/metrics.json", "model/metrics.json",
+        "gains/metrics.json", "compare/metrics.json", "slips/metrics.json",
+        "preview/metrics.json", "scoreboard/results.json", "work_precision.json")}
+    check_entries = [entry("fig2_max_total_error", "pass"),
+                     entry("fig6_max_total_error", "known discrepancy"),
+                     entry("fig6_exact_tracking", "FAIL"), entry("eps", "pass")]
+    check_entries[1]["known_discrepancy"] = "the printed curve"
+    check_entries[2]["comparison"] = "absolute"
+    check_entries[3]["suite"] = None
+    tree["check.json"] = {
+        "entries": check_entries, "settings_checked": 3, "settings_differing": 1,
+        "settings_mismatches": ["fig2.duration_s"], "passed": 2, "known_discrepancies": 1,
+        "required_failures": 1, "provenance": provenance("a" * 40)}
+    tree["envelope/metrics.json"] = {"provenance": provenance("a" * 40), "summary": {
+        "cells": 4,
+        "largest_ok_height_m_per_duration": [{"duration_s": 10, "feedback_only": 50.0,
+                                              "picard": None}],
+        "classes": {"feedback_only": {"ok": 3, "diverged": 1}},
+        "inversions": {"picard_converged": 4, "picard_failed": 0}}}
+    tree["robustness/metrics.json"] = {"provenance": provenance("a" * 40), "summary": {
+        "nominal": {"feedback_only": {"max_total_error_m": 1.5, "class": "ok"}},
+        "per_sigma": {"feedback_only": [{"sigma": 0.1, "samples": 8, "fraction_diverged": 0.25,
+                                         "max_total_error_m": percentiles(1.0)}]}}}
+    tree["turbulence/metrics.json"] = {"provenance": provenance("a" * 40), "summary": {
+        "per_intensity": {"feedback_only": [{"intensity": "light", "fraction_diverged": 0.0,
+                                             "fraction_beyond_limits": 0.5,
+                                             "max_total_error_m": percentiles(2.0)}]}}}
+    tree["bench.json"] = {
+        "context": {"date": "2026-01-02", "host_name": "h", "num_cpus": 2, "mhz_per_cpu": 3000,
+                    "load_avg": [0.5, 0.25], "library_build_type": "release"},
+        "benchmarks": [{"name": "BM_A_median", "run_name": "BM_A", "run_type": "aggregate",
+                        "aggregate_name": "median", "real_time": 1.5, "cpu_time": 1.25,
+                        "time_unit": "ms"},
+                       {"name": "BM_B", "real_time": 3.0, "cpu_time": 2.5, "time_unit": "us"}]}
+    for folder in ("compare", "slips", "preview", "scoreboard"):
+        tree[f"{folder}/table.md"] = ("| method | error (m) |\n|---|---|\n| feedback_only | 10.86 |"
+                                      "\n\nA `note` on feedback_only.\n")
+    return tree
+
+
+FIGURES = ["fig2", "fig3", "fig5", "fig6", "fig7", "compare", "slips", "envelope", "robustness",
+           "preview", "turbulence", "scoreboard", "work_precision"]
+SECTION_IDS = ["figures", "check", "compare", "slips", "envelope", "robustness", "preview",
+               "turbulence", "scoreboard", "performance", "provenance"]
+
+
+# The object keys that are data (a method, an outcome, a column, a library), not field names.
+DATA_KEYS = {"feedback_only", "picard", "ok", "diverged", "picard_converged", "picard_failed",
+             "sundials"}
+
+
+def marked(value):
+    """`value` with MARK before every string in it and every key that is data."""
+    if isinstance(value, str):
+        return MARK + value
+    if isinstance(value, list):
+        return [marked(v) for v in value]
+    if isinstance(value, dict):
+        return {(MARK + k if k in DATA_KEYS else k): marked(v) for k, v in value.items()}
+    return value
+
+
+def places(value, path=()):
+    """Every (path, value) in a JSON document, the document itself first."""
+    yield path, value
+    children = value.items() if isinstance(value, dict) else (
+        enumerate(value) if isinstance(value, list) else [])
+    for key, child in children:
+        yield from places(child, path + (key,))
+
+
+def replaced(document, path, value):
+    if not path:
+        return value
+    copy = json.loads(json.dumps(document))
+    target = copy
+    for key in path[:-1]:
+        target = target[key]
+    target[path[-1]] = value
+    return copy
+
+
+def removed(document, path):
+    copy = json.loads(json.dumps(document))
+    target = copy
+    for key in path[:-1]:
+        target = target[key]
+    del target[path[-1]]
+    return copy
+
+
+def sections(page):
+    """Section id -> its HTML."""
+    found = re.findall(r'<section id="([a-z]+)">(.*?)</section>', page, re.S)
+    return dict(found)
+
+
+class HostileResults(unittest.TestCase):
+    def setUp(self):
+        memory = "/dev/shm" if os.path.isdir("/dev/shm") else None  # a thousand pages
+        self.scratch = tempfile.TemporaryDirectory(prefix="ctol-report-hostile-", dir=memory)
+        self.build = Path(self.scratch.name) / "build"
+        self.report = load_report()
+
+    def tearDown(self):
+        self.scratch.cleanup()
+
+    def write_tree(self, tree, figure_names=FIGURES):
+        results = self.build / "results"
+        if results.exists():
+            shutil.rmtree(results)
+        for relative, content in tree.items():
+            path = results / relative
+            path.parent.mkdir(parents=True, exist_ok=True)
+            if isinstance(content, bytes):
+                path.write_bytes(content)
+            elif isinstance(content, str):
+                path.write_text(content, encoding="utf-8")
+            else:
+                path.write_text(json.dumps(content), encoding="utf-8")
+        (self.build / "figures").mkdir(parents=True, exist_ok=True)
+        for name in figure_names:
+            (self.build / "figures" / f"{name}.png").write_bytes(png_bytes())
+
+    def page_in_process(self):
+        with contextlib.redirect_stdout(io.StringIO()), \
+                contextlib.redirect_stderr(io.StringIO()) as errors:
+            code = self.report.main(["report.py", "--no-run", "--build", str(self.build)])
+        return code, errors.getvalue(), (self.build / "report" / "index.html").read_text(
+            encoding="utf-8")
+
+    def assert_no_markup(self, page, what):
+        self.assertNotIn("<script", page.lower(), what)
+
+    def test_a_complete_tree_shows_every_section_without_a_note(self):
+        self.write_tree(full_results())
+        code, errors, page = self.page_in_process()
+        self.assertEqual((code, errors), (0, ""))
+        self.assertNotIn('class="unreadable"', page)
+        self.assertNotIn('class="missing"', page)
+        self.assertEqual(sorted(sections(page)), sorted(SECTION_IDS))
+
+    def test_the_tree_holds_every_field_the_report_reads(self):
+        """Every (file, JSON path) the report asks for, indices as [*], is in full_results():
+        so the tests below, which change every value of that tree, reach every field read."""
+        asked = set()
+        member = self.report.Node.member
+
+        def recording(node, key, *default):
+            path = f"{node.path}.{key}" if node.path else key
+            asked.add((node.file, re.sub(r"\[\d+\]", "[*]", path)))
+            return member(node, key, *default)
+
+        self.report.Node.member = recording
+        self.write_tree(full_results())
+        self.page_in_process()
+        held = set()
+        for relative, document in full_results().items():
+            for path, _ in places(document) if not isinstance(document, str) else []:
+                text = "".join("[*]" if isinstance(k, int) else f".{k}" for k in path)
+                held.add((f"results/{relative}", text.lstrip(".")))
+        self.assertEqual({a for a in asked if a[0].startswith("results/")} - held, set())
+
+    def test_markup_in_every_string_and_key_is_shown_as_text(self):
+        tree = {relative: (MARK + content if isinstance(content, str) else marked(content))
+                for relative, content in full_results().items()}
+        self.write_tree(tree, FIGURES + ['scoreboard"><script>x'])
+        code, errors, page = self.page_in_process()
+        self.assertEqual(code, 0, errors)
+        self.assert_no_markup(page, "a string or key of a results file")
+        self.assertNotIn('class="unreadable"', page)
+        for sid, body in sections(page).items():
+            self.assertIn("&lt;script&gt;", body, f"section {sid} shows no field of its files")
+
+    def test_every_value_of_every_file_replaced_gives_a_page(self):
+        """Each value (the document, each object, list and scalar) replaced by markup, by an
+        object and by a number, one at a time: a page, no markup, no traceback."""
+        tree = full_results()
+        self.write_tree(tree, [])
+        for relative, document in tree.items():
+            if isinstance(document, str):
+                continue
+            file = self.build / "results" / relative
+            for path, _ in places(document):
+                for value in (MARK, {MARK: [MARK]}, 7):
+                    what = f"{relative} at {list(path)} = {value!r}"
+                    file.write_text(json.dumps(replaced(document, path, value)), encoding="utf-8")
+                    code, _, page = self.page_in_process()
+                    self.assertIn(code, (0, 1), what)
+                    self.assert_no_markup(page, what)
+                    self.assertEqual(sorted(sections(page)), sorted(SECTION_IDS), what)
+            file.write_text(json.dumps(document), encoding="utf-8")
+
+
+def deep_array(depth):
+    return ("[" * depth + "]" * depth).encode()
+
+
+def corrupt_cases():
+    """(what, results file, its contents, sections that show a note, text of the note)."""
+    t = full_results()
+    robustness, turbulence = t["robustness/metrics.json"], t["turbulence/metrics.json"]
+    sigma = ("summary", "per_sigma", "feedback_only", 0)
+    intensity = ("summary", "per_intensity", "feedback_only", 0)
+    check_sections = {"figures", "check", "verdict"}
+    return [
+        ("fraction_diverged a string", "robustness/metrics.json",
+         replaced(robustness, sigma + ("fraction_diverged",), "0.25"), {"robustness"},
+         "summary.per_sigma.feedback_only[0].fraction_diverged: expected a number, found a string"),
+        ("sigma a string", "robustness/metrics.json",
+         replaced(robustness, sigma + ("sigma",), "0.1"), {"robustness"},
+         "summary.per_sigma.feedback_only[0].sigma: expected a number, found a string"),
+        ("turbulence fraction_diverged a string", "turbulence/metrics.json",
+         replaced(turbulence, intensity + ("fraction_diverged",), "x"), {"turbulence"},
+         "summary.per_intensity.feedback_only[0].fraction_diverged: expected a number"),
+        ("envelope without summary", "envelope/metrics.json",
+         removed(t["envelope/metrics.json"], ("summary",)), {"envelope"}, "summary: missing"),
+        ("robustness without summary", "robustness/metrics.json",
+         removed(robustness, ("summary",)), {"robustness"}, "summary: missing"),
+        ("turbulence without summary", "turbulence/metrics.json",
+         removed(turbulence, ("summary",)), {"turbulence"}, "summary: missing"),
+        ("check.json a list", "check.json", [1, 2], check_sections,
+         "the top level: expected an object, found a list"),
+        ("envelope a list", "envelope/metrics.json", [], {"envelope"},
+         "the top level: expected an object, found a list"),
+        ("provenance a string", "fig2/metrics.json",
+         {"provenance": "made by ctol"}, {"figures"},
+         "provenance: expected an object, found a string"),
+        ("an int in command_line", "compare/metrics.json",
+         replaced(t["compare/metrics.json"], ("provenance", "command_line"),
+                  ["build/compare", 3]), {"compare"},
+         "provenance.command_line[1]: expected a string, found an integer"),
+        ("table.md not UTF-8", "compare/table.md", b"| a |\n|---|\n| \xff |\n", {"compare"},
+         "not UTF-8 text"),
+        ("scoreboard table.md not UTF-8", "scoreboard/table.md", b"\xfe\xff", {"scoreboard"},
+         "not UTF-8 text"),
+        ("check.json 100,000 deep", "check.json", deep_array(100000), check_sections,
+         "nested too deeply"),
+        ("no entries", "check.json", replaced(t["check.json"], ("entries",), []),
+         check_sections, "entries: empty"),
+        ("check.json cut short", "check.json", b'{"entries": [', check_sections, "not JSON"),
+        ("bench real_time a string", "bench.json",
+         replaced(t["bench.json"], ("benchmarks", 0, "real_time"), "fast"), {"performance"},
+         "benchmarks[0].real_time: expected a number or null, found a string"),
+        ("passed a string", "check.json", replaced(t["check.json"], ("passed",), "2"),
+         check_sections - {"figures"}, "passed: expected an integer, found a string"),
+        ("boundary a string", "envelope/metrics.json",
+         replaced(t["envelope/metrics.json"], ("summary", "largest_ok_height_m_per_duration"),
+                  "x"), {"envelope"},
+         "summary.largest_ok_height_m_per_duration: expected a list, found a string"),
+    ]
+
+
+class CorruptResults(unittest.TestCase):
+    """Each corrupt file: the page is written, exit 1, its sections say which file and what is
+    wrong in their place, every other section is shown."""
+
+    def test_each_corrupt_file_gives_a_page_with_a_note(self):
+        for what, relative, contents, broken, problem in corrupt_cases():
+            with self.subTest(what), tempfile.TemporaryDirectory() as scratch:
+                build = Path(scratch) / "build"
+                for name, content in {**full_results(), relative: contents}.items():
+                    path = build / "results" / name
+                    path.parent.mkdir(parents=True, exist_ok=True)
+                    path.write_bytes(content if isinstance(content, bytes) else (
+                        content if isinstance(content, str) else json.dumps(content)).encode())
+                done = subprocess.run([sys.executable, str(REPORT), "--no-run", "--build",
+                                       str(build)], capture_output=True, text=True, check=False)
+                self.assertEqual(done.returncode, 1, done.stderr)
+                self.assertNotIn("Traceback", done.stderr)
+                self.assertIn(f"report: error: results/{relative}: ", done.stderr)
+                page = (build / "report" / "index.html").read_text(encoding="utf-8")
+                header = page.split("<main>")[0]
+                shown = {**sections(page), "verdict": header}
+                for sid, body in shown.items():
+                    if sid in broken:
+                        self.assertIn('class="unreadable"', body, sid)
+                        self.assertIn(f"<code>results/{relative}</code>", body, sid)
+                        self.assertIn(html.escape(problem, quote=True), body, sid)
+                    else:
+                        self.assertNotIn('class="unreadable"', body, sid)
+                self.assertEqual(sorted(sections(page)), sorted(SECTION_IDS))
 
 
 if __name__ == "__main__":
