@@ -68,7 +68,12 @@ class Markup(str):
 
 
 def escape(value):
-    return value if isinstance(value, Markup) else Markup(html.escape(str(value), quote=True))
+    """`value` as HTML text; a character UTF-8 cannot hold (a lone surrogate from a JSON escape
+    or a file name that is not UTF-8) becomes '?'."""
+    if isinstance(value, Markup):
+        return value
+    text = str(value).encode("utf-8", "replace").decode("utf-8")
+    return Markup(html.escape(text, quote=True))
 
 
 def markup(template, *values):
@@ -138,11 +143,17 @@ class Node:
         """The value: a Node for an object, a list of Nodes for a list."""
         found = kind_of(self.value)
         if found not in ACCEPTS[kind]:
-            shown = f", {json.dumps(self.value)[:40]}" if found in (TEXT, NUMBER, INTEGER) else ""
-            raise self.error(f"expected {kind}, found {found}{shown}")
+            raise self.error(f"expected {kind}, found {found}{self.shown()}")
         if kind == LIST:
             return [Node(v, self.file, f"{self.path}[{i}]") for i, v in enumerate(self.value)]
         return self if kind == OBJECT else self.value
+
+    def shown(self):
+        """", VALUE" for a string or a number, shortened; "" for anything else."""
+        if kind_of(self.value) not in (TEXT, NUMBER, INTEGER):
+            return ""
+        text = json.dumps(self.value)
+        return f", {text if len(text) <= 40 else text[:37] + '...'}"
 
     def member(self, key, default=REQUIRED):
         """The member `key`; a Node of `default`, marked absent, when there is none."""

@@ -335,9 +335,22 @@ class HostileResults(unittest.TestCase):
         for sid, body in sections(page).items():
             self.assertIn("&lt;script&gt;", body, f"section {sid} shows no field of its files")
 
+    def test_text_that_is_not_unicode_gives_a_page(self):
+        """A lone surrogate in a JSON string and a file name that is not UTF-8 are shown as
+        '?'."""
+        tree = full_results()
+        tree["check.json"]["entries"][0]["quantity"] = "a \ud800 b"
+        self.write_tree(tree, [])
+        (self.build / "results" / "scoreboard" / os.fsdecode(b"t\xff.md")).write_text(
+            "| a |\n|---|\n| 1 |\n", encoding="utf-8")
+        code, errors, page = self.page_in_process()
+        self.assertEqual((code, errors), (0, ""))
+        self.assertIn("a ? b", page)
+        self.assertIn("<h3>t?.md</h3>", page)
+
     def test_every_value_of_every_file_replaced_gives_a_page(self):
         """Each value (the document, each object, list and scalar) replaced by markup, by an
-        object and by a number, one at a time: a page, no markup, no traceback."""
+        object, by a number and by null, one at a time: a page, no markup, no traceback."""
         tree = full_results()
         self.write_tree(tree, [])
         for relative, document in tree.items():
@@ -345,7 +358,7 @@ class HostileResults(unittest.TestCase):
                 continue
             file = self.build / "results" / relative
             for path, _ in places(document):
-                for value in (MARK, {MARK: [MARK]}, 7):
+                for value in (MARK, {MARK: [MARK]}, 7, None):
                     what = f"{relative} at {list(path)} = {value!r}"
                     file.write_text(json.dumps(replaced(document, path, value)), encoding="utf-8")
                     code, _, page = self.page_in_process()
