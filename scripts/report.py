@@ -549,30 +549,34 @@ def section_markdown(r, sid, target, figure):
     image = r.image(figure, gp_caption(figure))
     parts.append(markup("<figure>{}<figcaption>{}</figcaption></figure>",
                       image or r.missing_note(target, f"{figure}.png"), gp_caption(figure)))
-    text = r.read_text(f"{sid}/table.md")
-    parts.append(r.missing_note(target, f"{sid}/table.md") if text is None
-                 else markdown_to_html(text))
+    parts.append(r.guard(markdown_file, r, f"{sid}/table.md", target))
     return join(parts)
 
 
-def study_header(r, sid):
-    """A study's summary (None when metrics.json is missing) and its provenance line and figure
-    (with the note of the missing file)."""
+def markdown_file(r, relative, target):
+    text = r.read_text(relative)
+    return r.missing_note(target, relative) if text is None else markdown_to_html(text)
+
+
+def study_section(r, sid, tables):
+    """A study's provenance line, figure and tables(summary); where metrics.json's summary cannot
+    be read, the note stands in the tables' place."""
     metrics = r.read_json(f"{sid}/metrics.json")
-    summary = metrics.get("summary", OBJECT) if metrics is not None else None
+    if metrics is not None:
+        metrics.expect(OBJECT)  # a file that is no object: the note is the whole section
     parts = [r.provenance_line(sid, [f"{sid}/metrics.json"])]
     image = r.image(sid, gp_caption(sid))
     parts.append(markup("<figure>{}<figcaption>{}</figcaption></figure>",
-                      image or r.missing_note(sid, f"{sid}.png"), gp_caption(sid)))
+                        image or r.missing_note(sid, f"{sid}.png"), gp_caption(sid)))
     if metrics is None:
         parts.append(r.missing_note(sid, f"{sid}/metrics.json"))
-    return summary, parts
+    else:
+        parts.append(r.guard(lambda: tables(metrics.get("summary", OBJECT))))
+    return join(parts)
 
 
-def section_envelope(r):
-    summary, parts = study_header(r, "envelope")
-    if summary is None:
-        return join(parts)
+def envelope_tables(summary):
+    parts = []
     boundary = summary.get("largest_ok_height_m_per_duration", LIST, [])
     if boundary:
         columns = [k for k, _ in boundary[0].items() if k != "duration_s"]
@@ -600,10 +604,7 @@ def percentile_cells(entry):
     return [number(p.get(name, NUMBER_OR_NULL, None), 4) for name in ("p50", "p90", "p99")]
 
 
-def section_robustness(r):
-    summary, parts = study_header(r, "robustness")
-    if summary is None:
-        return join(parts)
+def robustness_tables(summary):
     rows = []
     per_sigma = summary.get("per_sigma", OBJECT, {})
     for method, nominal in summary.get("nominal", OBJECT, {}).items():
@@ -614,27 +615,24 @@ def section_robustness(r):
             rows.append([method, f"{100 * s.get('sigma', NUMBER):g} %"] + percentile_cells(s)
                         + [f"{100 * s.get('fraction_diverged', NUMBER):.1f} % diverged of "
                            f"{s.get('samples', SCALAR)}"])
-    if rows:
-        parts.append(html_table(["method", "sigma", "p50 (m)", "p90 (m)", "p99 (m)", "outcome"],
-                                rows, caption="Max total error: percentiles over the samples"))
-    return join(parts)
+    if not rows:
+        return Markup()
+    return html_table(["method", "sigma", "p50 (m)", "p90 (m)", "p99 (m)", "outcome"], rows,
+                      caption="Max total error: percentiles over the samples")
 
 
-def section_turbulence(r):
-    summary, parts = study_header(r, "turbulence")
-    if summary is None:
-        return join(parts)
+def turbulence_tables(summary):
     rows = []
     for method, per_intensity in summary.get("per_intensity", OBJECT, {}).items():
         for s in per_intensity.expect(LIST):
             rows.append([method, s.get("intensity", SCALAR)] + percentile_cells(s)
                         + [f"{100 * s.get('fraction_diverged', NUMBER):.1f} %",
                            f"{100 * s.get('fraction_beyond_limits', NUMBER):.1f} %"])
-    if rows:
-        parts.append(html_table(["method", "turbulence", "p50 (m)", "p90 (m)", "p99 (m)",
-                                 "diverged", "controls beyond limits"], rows,
-                                caption="Max total error: percentiles over the realisations"))
-    return join(parts)
+    if not rows:
+        return Markup()
+    return html_table(["method", "turbulence", "p50 (m)", "p90 (m)", "p99 (m)", "diverged",
+                       "controls beyond limits"], rows,
+                      caption="Max total error: percentiles over the realisations")
 
 
 def section_scoreboard(r):
@@ -651,8 +649,7 @@ def section_scoreboard(r):
     for p in files:
         if p.suffix == ".md":
             parts.append(markup("<h3>{}</h3>", p.relative_to(folder)))
-            parts.append(r.guard(lambda p=p: markdown_to_html(
-                r.read_text(str(p.relative_to(r.results))) or "")))
+            parts.append(r.guard(markdown_file, r, str(p.relative_to(r.results)), "scoreboard"))
     if len(parts) == 1:
         rows = [[markup("<code>{}</code>", p.relative_to(r.results))] for p in files]
         parts.append(html_table(["results file"], rows) if rows else
@@ -857,9 +854,10 @@ def commits_banner(reference, badges):
 RENDERERS = {"figures": section_figures, "check": section_check,
              "compare": lambda r: section_markdown(r, "compare", "compare", "compare"),
              "slips": lambda r: section_markdown(r, "slips", "slips", "slips"),
-             "envelope": section_envelope, "robustness": section_robustness,
+             "envelope": lambda r: study_section(r, "envelope", envelope_tables),
+             "robustness": lambda r: study_section(r, "robustness", robustness_tables),
              "preview": lambda r: section_markdown(r, "preview", "preview", "preview"),
-             "turbulence": section_turbulence,
+             "turbulence": lambda r: study_section(r, "turbulence", turbulence_tables),
              "scoreboard": section_scoreboard, "performance": section_performance}
 
 
