@@ -82,6 +82,11 @@ def markup(template, *values):
     return Markup(template.format(*(escape(v) for v in values)))
 
 
+def link(file_name):
+    """A file name as a relative URL (a name that is not UTF-8 keeps its bytes)."""
+    return quote(file_name, errors="surrogateescape")
+
+
 def join(parts, between="\n"):
     return Markup(between.join(escape(p) for p in parts))
 
@@ -291,7 +296,8 @@ class Report:
 
     def provenance_of(self, sid, relative):
         try:
-            block = read_provenance(self.read_json(relative))
+            document = self.read_json(relative)
+            block = read_provenance(document) if document is not None else None
         except ReportInputError as error:
             self.blocks.append((sid, relative, error))
             raise
@@ -310,7 +316,7 @@ class Report:
         if str(error) not in self.unreadable:
             self.unreadable.append(str(error))
         return markup('<p class="unreadable">Not shown: <code>{}</code> cannot be read: {}{}.</p>',
-                    error.file, error.where(), error.problem)
+                      error.file, error.where(), error.problem)
 
     def image(self, name, alt):
         """The figure copied beside the page (its SVG too, linked), or None when missing."""
@@ -319,16 +325,16 @@ class Report:
             return None
         (self.out / "figures").mkdir(parents=True, exist_ok=True)
         shutil.copyfile(png, self.out / "figures" / png.name)
-        tag = markup('<img src="figures/{}" alt="{}" loading="eager">', quote(png.name), alt)
+        tag = markup('<img src="figures/{}" alt="{}" loading="eager">', link(png.name), alt)
         svg = self.figures / f"{name}.svg"
         if svg.exists():
             shutil.copyfile(svg, self.out / "figures" / svg.name)
-            tag = markup('<a href="figures/{}">{}</a>', quote(svg.name), tag)
+            tag = markup('<a href="figures/{}">{}</a>', link(svg.name), tag)
         return tag
 
     def missing_note(self, target, what):
         return markup('<p class="missing">Not made yet: <code>make {}</code> makes {}.</p>',
-                    target, what)
+                      target, what)
 
     def provenance_line(self, sid, files):
         blocks, notes = [], []
@@ -346,8 +352,8 @@ class Report:
         dates = sorted(b.date for b in known)
         when = dates[0] if dates[0] == dates[-1] else f"{dates[0]} to {dates[-1]}"
         line = markup('<p class="prov" data-section="{}">Made by ctol {} at {}, {} '
-                    '(<a href="#provenance">provenance</a>).</p>', sid, known[0].version,
-                    join((markup("<code>{}</code>", c) for c in commits), ", "), when)
+                      '(<a href="#provenance">provenance</a>).</p>', sid, known[0].version,
+                      join((markup("<code>{}</code>", c) for c in commits), ", "), when)
         return join([line] + notes)
 
 
@@ -381,7 +387,7 @@ def html_table(header, rows, classes=None, caption=None):
         body.append(markup("<tr{}>{}</tr>", css, cells))
     cap = markup("<caption>{}</caption>", caption) if caption else ""
     return markup('<div class="scroll"><table>{}<thead><tr>{}</tr></thead><tbody>{}</tbody>'
-                "</table></div>", cap, head, join(body, ""))
+                  "</table></div>", cap, head, join(body, ""))
 
 
 def markdown_to_html(text):
@@ -490,13 +496,13 @@ def figure_entries(r):
 def figure_numbers(r, results_file, by_file):
     if results_file is None:
         return markup('<p class="note">The same run as the figure before; its numbers are '
-                    "listed there.</p>")
+                      "listed there.</p>")
     if by_file is None:
         return r.missing_note(
             "check", "the reproduced values beside the published ones (check.json)")
     if not by_file.get(results_file):
         return markup('<p class="note">The paper prints no number for this figure: its curves '
-                    "are compared by eye.</p>")
+                      "are compared by eye.</p>")
     rows, classes = check_rows(by_file[results_file])
     return html_table(CHECK_HEADER, rows, classes)
 
@@ -539,8 +545,8 @@ def section_check(r):
     for line in tally.settings_mismatches:
         parts.append(markup('<p class="fail">setting {}: not the paper\'s setting</p>', line))
     parts.append(markup('<p class="note">A known discrepancy is explained in '
-                      "<code>paper_figures/paper_values.json</code> and does not fail "
-                      "<code>make check</code>.</p>"))
+                        "<code>paper_figures/paper_values.json</code> and does not fail "
+                        "<code>make check</code>.</p>"))
     return join(parts)
 
 
@@ -548,7 +554,7 @@ def section_markdown(r, sid, target, figure):
     parts = [r.provenance_line(sid, [f"{sid}/metrics.json"])]
     image = r.image(figure, gp_caption(figure))
     parts.append(markup("<figure>{}<figcaption>{}</figcaption></figure>",
-                      image or r.missing_note(target, f"{figure}.png"), gp_caption(figure)))
+                        image or r.missing_note(target, f"{figure}.png"), gp_caption(figure)))
     parts.append(r.guard(markdown_file, r, f"{sid}/table.md", target))
     return join(parts)
 
@@ -645,7 +651,7 @@ def section_scoreboard(r):
     parts.append(r.provenance_line("scoreboard", jsons))
     for name in sorted({p.stem for p in r.figures.glob("scoreboard*.png")}):
         parts.append(markup("<figure>{}<figcaption>{}</figcaption></figure>", r.image(name, name),
-                          name))
+                            name))
     for p in files:
         if p.suffix == ".md":
             parts.append(markup("<h3>{}</h3>", p.relative_to(folder)))
@@ -675,9 +681,9 @@ def timing_context(bench):
     context = bench.get("context", OBJECT, {})
     load = ", ".join(number(x.expect(NUMBER), 3) for x in context.get("load_avg", LIST, []))
     return markup('<p class="prov">Timed {} on {}: {} CPUs at {} MHz, load {}, library build '
-                "{}.</p>", context.get("date", TEXT, "?"), context.get("host_name", TEXT, "?"),
-                context.get("num_cpus", SCALAR, "?"), context.get("mhz_per_cpu", SCALAR, "?"),
-                load or "?", context.get("library_build_type", TEXT, "?"))
+                  "{}.</p>", context.get("date", TEXT, "?"), context.get("host_name", TEXT, "?"),
+                  context.get("num_cpus", SCALAR, "?"), context.get("mhz_per_cpu", SCALAR, "?"),
+                  load or "?", context.get("library_build_type", TEXT, "?"))
 
 
 def section_performance(r):
@@ -691,8 +697,8 @@ def section_performance(r):
         parts.append(html_table(["benchmark", "wall", "CPU", "unit", "statistic"], rows))
     image = r.image("work_precision", gp_caption("work_precision"))
     parts.append(markup("<figure>{}<figcaption>{}</figcaption></figure>",
-                      image or r.missing_note("bench", "work_precision.png"),
-                      gp_caption("work_precision")))
+                        image or r.missing_note("bench", "work_precision.png"),
+                        gp_caption("work_precision")))
     return join(parts)
 
 
@@ -763,7 +769,7 @@ def section_provenance(r, argv):
                                  "CPU (threads)", "date (UTC)", "command line"], rows, classes))
     else:
         parts.append(markup('<p class="missing">No results yet: the sections above name the '
-                          "targets that make them.</p>"))
+                            "targets that make them.</p>"))
     flags = {b.flags for _, _, b in r.blocks if isinstance(b, Provenance)}
     extra = [[libs, ", ".join(files)] for libs, files in libraries.items()]
     extra += [[markup("flags <code>{}</code>", f), ""] for f in sorted(flags)]
@@ -835,20 +841,20 @@ def verdict_summary(r):
     tally, entries = check_tally(check), check_entries(check)
     state = "fail" if tally.required_failures else "pass"
     return markup('<p class="tally">The verdict: <span class="{}">{}</span> {} of {} published '
-                "numbers pass, {} are known discrepancies, {} required failures "
-                '(<a href="#check">the table</a>).</p>', state,
-                "reproduces" if state == "pass" else "does not reproduce", tally.passed,
-                len(entries), tally.known_discrepancies, tally.required_failures)
+                  "numbers pass, {} are known discrepancies, {} required failures "
+                  '(<a href="#check">the table</a>).</p>', state,
+                  "reproduces" if state == "pass" else "does not reproduce", tally.passed,
+                  len(entries), tally.known_discrepancies, tally.required_failures)
 
 
 def commits_banner(reference, badges):
     if not badges:
         return None
     sections = join((markup('<a href="#{}">{}</a> from {}', sid, sid,
-                          join((markup("<code>{}</code>", c) for c in sorted(cs)), ", "))
+                            join((markup("<code>{}</code>", c) for c in sorted(cs)), ", "))
                      for sid, cs in badges.items()), "; ")
     return markup('<p class="banner">Sections made by different commits: most results are from '
-                "<code>{}</code>; {}.</p>", reference, sections)
+                  "<code>{}</code>; {}.</p>", reference, sections)
 
 
 RENDERERS = {"figures": section_figures, "check": section_check,
@@ -868,26 +874,26 @@ def render(r, argv):
     toc = join((markup('<li><a href="#{}">{}</a></li>', sid, title)
                 for sid, title, *_ in SECTIONS), "")
     out = [markup('<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-                '<meta name="viewport" content="width=device-width, initial-scale=1">'
-                "<title>ctol report</title><style>{}</style></head><body>", Markup(CSS)),
+                  '<meta name="viewport" content="width=device-width, initial-scale=1">'
+                  "<title>ctol report</title><style>{}</style></head><body>", Markup(CSS)),
            markup("<header><h1>Aggressive longitudinal aircraft trajectory tracking: the "
-                "report</h1>"),
+                  "report</h1>"),
            markup("<p>Al-Hiddabi and McClamroch's figures reproduced by the suite, every "
-                "published number against the reproduced one, the method comparison, the "
-                "studies and the timings, each with what made it.</p>"),
+                  "published number against the reproduced one, the method comparison, the "
+                  "studies and the timings, each with what made it.</p>"),
            r.guard(verdict_summary, r)]
     banner = commits_banner(reference, badges)
     if banner:
         out.append(banner)
     out.append(markup('<nav><ol>{}<li><a href="#provenance">Provenance</a></li></ol></nav>'
-                    "</header><main>", toc))
+                      "</header><main>", toc))
     for sid, title, *_ in SECTIONS:
         flag = (markup(' <span class="flag">made by {}</span>', ", ".join(sorted(badges[sid])))
                 if sid in badges else "")
         out.append(markup('<section id="{}"><h2>{}{}</h2>\n{}</section>', sid, title, flag,
-                        bodies[sid]))
+                          bodies[sid]))
     out.append(markup('<section id="provenance"><h2>Provenance</h2>\n{}</section></main></body>'
-                    "</html>\n", section_provenance(r, argv)))
+                      "</html>\n", section_provenance(r, argv)))
     return join(out)
 
 

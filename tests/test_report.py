@@ -343,10 +343,12 @@ class HostileResults(unittest.TestCase):
         self.write_tree(tree, [])
         (self.build / "results" / "scoreboard" / os.fsdecode(b"t\xff.md")).write_text(
             "| a |\n|---|\n| 1 |\n", encoding="utf-8")
+        (self.build / "figures" / os.fsdecode(b"scoreboard\xff.png")).write_bytes(png_bytes())
         code, errors, page = self.page_in_process()
         self.assertEqual((code, errors), (0, ""))
         self.assertIn("a ? b", page)
         self.assertIn("<h3>t?.md</h3>", page)
+        self.assertIn('<img src="figures/scoreboard%FF.png" alt="scoreboard?"', page)
 
     def test_every_value_of_every_file_replaced_gives_a_page(self):
         """Each value (the document, each object, list and scalar) replaced by markup, by an
