@@ -258,6 +258,19 @@ def sections(page):
     return dict(found)
 
 
+def write_tree(build, tree):
+    """BUILD/results holding `tree` (bytes and text as they are, documents as JSON) only."""
+    results = build / "results"
+    if results.exists():
+        shutil.rmtree(results)
+    for relative, content in tree.items():
+        path = results / relative
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if isinstance(content, str):
+            content = content.encode("utf-8")
+        path.write_bytes(content if isinstance(content, bytes) else json.dumps(content).encode())
+
+
 class HostileResults(unittest.TestCase):
     def setUp(self):
         memory = "/dev/shm" if os.path.isdir("/dev/shm") else None  # a thousand pages
@@ -269,18 +282,7 @@ class HostileResults(unittest.TestCase):
         self.scratch.cleanup()
 
     def write_tree(self, tree, figure_names=FIGURES):
-        results = self.build / "results"
-        if results.exists():
-            shutil.rmtree(results)
-        for relative, content in tree.items():
-            path = results / relative
-            path.parent.mkdir(parents=True, exist_ok=True)
-            if isinstance(content, bytes):
-                path.write_bytes(content)
-            elif isinstance(content, str):
-                path.write_text(content, encoding="utf-8")
-            else:
-                path.write_text(json.dumps(content), encoding="utf-8")
+        write_tree(self.build, tree)
         (self.build / "figures").mkdir(parents=True, exist_ok=True)
         for name in figure_names:
             (self.build / "figures" / f"{name}.png").write_bytes(png_bytes())
@@ -437,11 +439,7 @@ class CorruptResults(unittest.TestCase):
         for what, relative, contents, broken, problem in corrupt_cases():
             with self.subTest(what), tempfile.TemporaryDirectory() as scratch:
                 build = Path(scratch) / "build"
-                for name, content in {**full_results(), relative: contents}.items():
-                    path = build / "results" / name
-                    path.parent.mkdir(parents=True, exist_ok=True)
-                    path.write_bytes(content if isinstance(content, bytes) else (
-                        content if isinstance(content, str) else json.dumps(content)).encode())
+                write_tree(build, {**full_results(), relative: contents})
                 done = subprocess.run([sys.executable, str(REPORT), "--no-run", "--build",
                                        str(build)], capture_output=True, text=True, check=False)
                 self.assertEqual(done.returncode, 1, done.stderr)
