@@ -244,11 +244,14 @@ Scenario load_scenario(const std::filesystem::path& file, const ScenarioOverride
     document["design_aircraft"] = absolute;
     document["flown_aircraft"] = absolute;
   }
-  if (o.integrator) document["integrator"] = {{"name", *o.integrator}};
-  nlohmann::json& integrator = document["integrator"];
-  if (o.relative_tolerance && integrator.is_object() &&
-      integrator.value("parameters", nlohmann::json::object()).is_object()) {
-    integrator["parameters"]["relative_tolerance"] = *o.relative_tolerance;
+  if (o.integrator) {
+    document["integrator"] = {{"name", *o.integrator}, {"parameters", nlohmann::json::object()}};
+  }
+  // Only a field the file has is changed: the reader refuses a missing one as missing.
+  if (o.relative_tolerance && document.contains("integrator") &&
+      document["integrator"].is_object() && document["integrator"].contains("parameters") &&
+      document["integrator"]["parameters"].is_object()) {
+    document["integrator"]["parameters"]["relative_tolerance"] = *o.relative_tolerance;
   }
   if (o.noe_height_m || o.noe_duration_s) {
     const nlohmann::json& command = document["command"];

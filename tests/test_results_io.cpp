@@ -5,20 +5,25 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/input_text.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/results/strict_json.hpp"
 #include "temporary_folder.hpp"
 
 using namespace ctol;
 using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
 namespace fs = std::filesystem;
 
 namespace {
@@ -204,4 +209,95 @@ TEST_CASE("results io: health checks name the number that has lost its meaning",
                     Contains("health check failed: residual of (41) = 0.002 rad/s^2, above its "
                              "bound 0.001 rad/s^2 (why)"));
   CHECK_THROWS_AS(check_at_most(std::nan(""), 1.0, "x", "", ""), Error);
+}
+
+namespace {
+
+// The JsonError a text gets, or none.
+std::optional<JsonError> json_error(const std::string& text) {
+  try {
+    parse_json(text, "'board.json'");
+  } catch (const JsonError& e) {
+    return e;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+TEST_CASE("results io: one strict JSON parse refuses a key twice at any depth, with its place",
+          "[results_io]") {
+  const auto top = json_error(R"({"a": 1, "a": 2})");
+  REQUIRE(top);
+  CHECK(top->what() ==
+        std::string("'board.json' is not valid JSON: key 'a' appears twice in one object (at the "
+                    "top level)"));
+  const auto nested = json_error(R"({"rows": [{"cells": {"x": 1, "y": 2, "x": 3}}]})");
+  REQUIRE(nested);
+  CHECK(nested->pointer() == "/rows/0/cells");
+  CHECK(nested->dotted_path() == "rows[0].cells");
+  CHECK_THAT(nested->what(), Contains("key 'x' appears twice in one object (at /rows/0/cells)"));
+  // The same key in two objects is no fault; read_json (every file reader) refuses a twice key.
+  CHECK_NOTHROW(parse_json(R"({"a": {"x": 1}, "b": {"x": 1}, "x": [{"x": 1}, {"x": 2}]})", "t"));
+  const TemporaryFolder scratch;
+  std::ofstream(scratch / "board.json") << R"({"cells": [{"verdict": "pass", "verdict": "fail"}]})";
+  CHECK_THROWS_WITH(read_json(scratch / "board.json"),
+                    Contains("board.json' is not valid JSON: key 'verdict' appears twice") &&
+                        Contains("(at /cells/0)"));
+}
+
+TEST_CASE("results io: the JSON parse names a number overflow, a NUL and the depth at their place",
+          "[results_io]") {
+  const auto overflow = json_error(R"({"duration_s": [1, 1e400]})");
+  REQUIRE(overflow);
+  CHECK(overflow->what() == std::string("'board.json' is not valid JSON: number overflow parsing "
+                                        "'1e400' (at /duration_s/1)"));
+  CHECK(overflow->dotted_path() == "duration_s[1]");
+  const auto huge_integer =
+      json_error(R"({"n": -99999999999999999999999)" + std::string(400, '9') + "}");
+  REQUIRE(huge_integer);
+  CHECK(huge_integer->pointer() == "/n");
+  const auto after_nul = json_error(std::string("{\"a\": 1}\0{\"b\": 2}", 17));
+  REQUIRE(after_nul);
+  CHECK_THAT(after_nul->what(), Contains("a NUL byte at offset 8"));
+  const auto escaped_nul = json_error(R"({"name": "dc8\u0000.json"})");
+  REQUIRE(escaped_nul);
+  CHECK_THAT(escaped_nul->what(), Contains("a string holds a NUL") && Contains("(at /name)"));
+  const auto trailing = json_error(R"({"a": 1} {"b": 2})");
+  REQUIRE(trailing);
+  CHECK_THAT(trailing->what(), Contains("expected end of input"));
+  CHECK_THAT(trailing->what(), !Contains("json.exception"));
+  const auto deep = json_error("{\"a\": " + std::string(kMaxJsonDepth, '[') +
+                               std::string(kMaxJsonDepth, ']') + "}");
+  REQUIRE(deep);
+  CHECK(deep->reason() == fmt::format("nested deeper than {} levels", kMaxJsonDepth));
+  CHECK(std::string(deep->what()).size() < 400);  // a deep place keeps its first levels
+  // A hostile key is quoted short and escaped: given twice, or with a control character the
+  // parser refuses (its own message would quote the whole token).
+  const auto long_twice = json_error("{\"" + std::string(100000, 'k') + "\": 1, \"" +
+                                     std::string(100000, 'k') + "\": 2}");
+  REQUIRE(long_twice);
+  CHECK_THAT(long_twice->what(), Contains("(100000 bytes) appears twice"));
+  CHECK(std::string(long_twice->what()).size() < 200);
+  const auto long_key = json_error("{\"" + std::string(100000, 'k') + "\x01\": 1, \"" +
+                                   std::string(100000, 'k') + "\x01\": 2}");
+  REQUIRE(long_key);
+  CHECK(std::string(long_key->what()).size() < 400);
+}
+
+TEST_CASE("results io: an input echoed in a message is short, escaped and one line",
+          "[results_io]") {
+  CHECK(quoted_excerpt("x_m,ground_m") == "'x_m,ground_m'");
+  CHECK(quoted_excerpt(std::string("a\0b\n\xff'\\", 7)) == "'a\\x00b\\x0a\\xff\\'\\\\'");
+  const std::string long_text = std::string(50, 'a') + std::string(100000, 'b') + "END";
+  const std::string quoted = quoted_excerpt(long_text);
+  CHECK(quoted.size() < 80);
+  CHECK_THAT(quoted, StartsWith("'aaaa") && Contains("...") && Contains("END' (100053 bytes)"));
+  CHECK(escaped_excerpt(std::string(200, '\x1b')).size() <= kMaxQuotedChars);
+  CHECK(strict_decimal(" -12.5e1\t") == -125.0);
+  CHECK(strict_decimal("+3") == 3.0);
+  CHECK(strict_decimal(".5") == 0.5);
+  for (const char* bad : {"0x10", "inf", "nan", "", "1e400", "1,5", "1.5m", "e5", "--1", "1e"}) {
+    CHECK(!strict_decimal(bad));
+  }
 }

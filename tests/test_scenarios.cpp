@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -21,6 +22,8 @@
 
 namespace fs = std::filesystem;
 using namespace ctol;
+using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
 using nlohmann::json;
 
 namespace {
@@ -103,7 +106,8 @@ TEST_CASE("scenarios: every bad field is refused at its JSON path", "[scenarios]
   CHECK(refused_at(with("/flown_aircraft", "no_such_aircraft.json")) == "flown_aircraft");
   CHECK(refused_at(with("/actuators/mode", "clipped")) == "actuators.mode");
   CHECK(refused_at(with("/actuators/elevator_max_deg", 120)) == "actuators.elevator_max_deg");
-  CHECK(refused_at(with("/actuators/thrust_to_weight_min", 5)) == "actuators");  // above the max
+  CHECK(refused_at(with("/actuators/thrust_to_weight_min", 5)) ==
+        "actuators.thrust_to_weight_min");  // above the max
   CHECK(refused_at(with("/actuators/lag", 1)) == "actuators.lag");
   CHECK(refused_at(with("/initial_state", "level")) == "initial_state");
   CHECK(refused_at(with("/initial_state", json::array({0, 130, 0}))) == "initial_state");
@@ -142,6 +146,149 @@ TEST_CASE("scenarios: a file's paths are relative to it; duplicated keys are ref
                     Catch::Contains("key 'duration_s' appears twice"));
   std::ofstream(scratch / "broken.json") << "{";
   CHECK_THROWS_AS(read_scenario_file(scratch / "broken.json"), ScenarioError);
+}
+
+namespace {
+
+// The ScenarioError a file of `text` gets from the reader, or none.
+std::optional<ScenarioError> file_error(const TemporaryFolder& scratch, const std::string& text) {
+  const fs::path file = scratch / "hostile.json";
+  std::ofstream(file, std::ios::binary) << text;
+  try {
+    read_scenario_file(file);
+  } catch (const ScenarioError& e) {
+    return e;
+  }
+  return std::nullopt;
+}
+
+// The text of the shipped fig6 with `from` replaced by `to` (once).
+std::string fig6_text_with(const std::string& from, const std::string& to) {
+  std::string text = read_text(kScenarios / "fig6.json");
+  const std::size_t at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("scenarios: the file reader refuses what the suite's JSON parse refuses, at its place",
+          "[scenarios]") {
+  const TemporaryFolder scratch;
+  const auto overflow =
+      file_error(scratch, fig6_text_with("\"duration_s\": 120,\n  \"integrator\"",
+                                         "\"duration_s\": 1e400,\n  \"integrator\""));
+  REQUIRE(overflow);
+  CHECK(overflow->path() == "duration_s");
+  CHECK(overflow->reason() == "not valid JSON: number overflow parsing '1e400'");
+  const auto after_nul =
+      file_error(scratch, read_text(kScenarios / "fig6.json") + std::string("\0{}", 3));
+  REQUIRE(after_nul);
+  CHECK(after_nul->path() == "(top level)");
+  CHECK_THAT(after_nul->reason(), Catch::Contains("NUL byte"));
+  const auto nested_twice = file_error(
+      scratch, fig6_text_with("\"height_m\": 250,", "\"height_m\": 250, \"height_m\": 500,"));
+  REQUIRE(nested_twice);
+  CHECK(nested_twice->path() == "command.parameters");
+  CHECK(nested_twice->reason() == "not valid JSON: key 'height_m' appears twice in one object");
+  const auto deep = file_error(
+      scratch, fig6_text_with("\"spec\": {", "\"spec\": {\"x\": " + std::string(16, '[') +
+                                                 std::string(16, ']') + ","));
+  REQUIRE(deep);
+  CHECK(deep->reason() == "not valid JSON: nested deeper than 16 levels");
+}
+
+TEST_CASE("scenarios: integrator, parameters, max_step and actuator overrides refused by name",
+          "[scenarios]") {
+  const json good = shipped("noe_500m_60s_limited");
+  const fs::path file = kScenarios / "test.json";
+  auto reason = [&](const json& document) {
+    try {
+      scenario_from_json(document, file);
+    } catch (const ScenarioError& e) {
+      return e.path() + ": " + e.reason();
+    }
+    return std::string("accepted");
+  };
+  auto with = [&](const std::string& pointer, const json& value) {
+    json d = good;
+    d[json::json_pointer(pointer)] = value;
+    return d;
+  };
+  json no_parameters = good;
+  no_parameters["integrator"].erase("parameters");
+  CHECK_THAT(reason(no_parameters), StartsWith("integrator.parameters: missing"));
+  CHECK(reason(with("/integrator/parameters", nullptr)) ==
+        "integrator.parameters: must be an object, not null");
+  no_parameters = good;
+  no_parameters["command"].erase("parameters");
+  CHECK_THAT(reason(no_parameters), StartsWith("command.parameters: missing"));
+  CHECK(reason(with("/integrator/parameters/max_step", 1e-300)) ==
+        "integrator.parameters.max_step: 1e-300 is out of range: must be 0 (no limit) or at least "
+        "1e-09 s");
+  CHECK(reason(with("/integrator/parameters/max_step", 1e-9)) == "accepted");
+  CHECK(reason(with("/integrator/parameters/max_step", 0.0)) == "accepted");
+  // Overrides of the limits are for limited actuators only.
+  json ideal = with("/actuators/mode", "ideal");
+  CHECK(reason(ideal) == "accepted");
+  ideal["actuators"]["elevator_max_deg"] = 20.0;
+  CHECK(reason(ideal) ==
+        "actuators.elevator_max_deg: a limit needs mode \"limited\" (ideal actuators act as "
+        "commanded)");
+  // Each fault of the limits is at its own key, in the file's names and units.
+  CHECK_THAT(reason(with("/actuators/elevator_max_deg", 0.0)),
+             StartsWith("actuators.elevator_max_deg: 0.0 is out of range"));
+  CHECK(reason(with("/actuators/thrust_to_weight_min", 5.0)) ==
+        "actuators.thrust_to_weight_min: 5 must be at least 0 and below thrust_to_weight_max");
+  json rate = with("/actuators/elevator_rate_max_degps", 30.0);
+  rate["actuators"]["elevator_time_constant_s"] = 0.0;
+  CHECK(reason(rate) ==
+        "actuators.elevator_rate_max_degps: 30 deg/s needs elevator_time_constant_s above 0");
+}
+
+TEST_CASE("scenarios: a hostile name is echoed short and escaped, never whole", "[scenarios]") {
+  const json good = shipped("fig6");
+  const std::string name = std::string(100000, 'n') + "\x1b[2J";
+  auto message = [&](const std::string& pointer) {
+    json d = good;
+    d[json::json_pointer(pointer)] = name;
+    try {
+      scenario_from_json(d, kScenarios / "test.json");
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  for (const char* pointer : {"/command/type", "/integrator/name", "/initial_state",
+                              "/actuators/mode", "/flown_aircraft"}) {
+    INFO(pointer);
+    const std::string text = message(pointer);
+    CHECK(text.size() < 600);
+    CHECK(text.find('\x1b') == std::string::npos);
+  }
+  json unknown_key = good;
+  unknown_key[name] = 1;
+  try {
+    scenario_from_json(unknown_key, kScenarios / "test.json");
+    FAIL("accepted");
+  } catch (const ScenarioError& e) {
+    CHECK(e.path() == name);  // the data is whole, its message short
+    CHECK(std::string(e.what()).size() < 600);
+  }
+  CHECK_THAT(message("/command/type"),
+             Contains("unknown command 'nnnn") && Contains("\\x1b[2J' (100004 bytes)"));
+}
+
+TEST_CASE("scenarios: a program names a missing integrator as missing", "[scenarios]") {
+  const TemporaryFolder scratch;
+  json d = shipped("fig6");
+  d.erase("integrator");
+  std::ofstream(scratch / "no_integrator.json") << d.dump();
+  const Run r = run_program(scratch, "fig6",
+                            "--smoke --scenario " + (scratch / "no_integrator.json").string() +
+                                " --out " + (scratch / "out").string());
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.stderr_text, Contains("no_integrator.json': integrator: missing"));
 }
 
 TEST_CASE("scenarios: programs refuse a bad file with one line, exit 1, and leave --out",

@@ -82,7 +82,7 @@ TEST_CASE("specification: read strictly, every fault named by its JSON path", "[
   CHECK_THAT(error_of(with("/angle_of_attack_deg/max", "14")),
              StartsWith("spec.angle_of_attack_deg.max: must be a number"));
   CHECK_THAT(error_of(with("/angle_of_attack_deg/max", 140.0)),
-             StartsWith("spec.angle_of_attack_deg.max = 140: must be from -90 to 90"));
+             StartsWith("spec.angle_of_attack_deg.max = 140: must be at least -90 and at most 90"));
   CHECK_THAT(error_of(with("/angle_of_attack_deg/maximum", 10.0)),
              StartsWith("spec.angle_of_attack_deg.maximum: unknown key"));
   CHECK_THAT(error_of(with("/normal_load_factor_g/min", 3.0)),
@@ -93,11 +93,18 @@ TEST_CASE("specification: read strictly, every fault named by its JSON path", "[
              StartsWith("spec.pitch_deg: needs 'min', 'max' or both"));
   CHECK_THAT(error_of(with("/pitch_deg", 25.0)), StartsWith("spec.pitch_deg: must be an object"));
   CHECK_THAT(error_of(with("/max_total_error_m", 0.0)),
-             StartsWith("spec.max_total_error_m = 0: must be positive"));
+             StartsWith("spec.max_total_error_m = 0: must be above 0 and at most 1000000"));
+  // Which end of a range is allowed is said: 0 is refused here, and so is -1.
+  CHECK(error_of(with("/max_total_error_m", -1.0)) ==
+        "spec.max_total_error_m = -1: must be above 0 and at most 1000000");
+  CHECK(error_of(with("/settled_error/max_total_error_m", 2e6)) ==
+        "spec.settled_error.max_total_error_m = 2000000: must be above 0 and at most 1000000");
+  CHECK(error_of(with("/settled_error/after_s", -1.0)) ==
+        "spec.settled_error.after_s = -1: must be at least 0 and at most 1000000");
   CHECK_THAT(error_of(with("/max_total_error_m", true)),
              StartsWith("spec.max_total_error_m: must be a number"));
   CHECK_THAT(error_of(with("/thrust_to_weight/min", -0.1)),
-             StartsWith("spec.thrust_to_weight.min = -0.1: must be from 0 to 10"));
+             StartsWith("spec.thrust_to_weight.min = -0.1: must be at least 0 and at most 10"));
   nlohmann::json no_time = good;
   no_time["settled_error"].erase("after_s");
   CHECK_THAT(error_of(no_time), StartsWith("spec.settled_error.after_s: missing"));

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -13,6 +14,7 @@
 #include "ctol/analysis/specification.hpp"
 #include "ctol/control/tracking_controller.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/parameters.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/model/trim.hpp"
 #include "ctol/reference/terrain_command.hpp"
@@ -188,22 +190,62 @@ TEST_CASE("terrain command: the CSV reader refuses bad files with the file and l
   CHECK(profile.x_m == std::vector<double>{0.0, 1000.0, 2000.0});
   CHECK(profile.ground_m == std::vector<double>{0.0, 5.5, 0.0});
   CHECK_THAT(reader_error(folder, "x,z\n0,0\n1,1\n"),
-             Contains("profile.csv line 1: the header must be 'x_m,ground_m'"));
+             Contains("profile.csv' line 1: the header must be 'x_m,ground_m', not 'x,z'"));
   CHECK_THAT(reader_error(folder, "x_m,ground_m\n0,0\n10\n"),
-             Contains("profile.csv line 3: needs two values"));
+             Contains("profile.csv' line 3: needs two values"));
   CHECK_THAT(reader_error(folder, "x_m,ground_m\n0,0\n10,1,2\n"),
-             Contains("profile.csv line 3: needs two values"));
+             Contains("profile.csv' line 3: needs two values"));
   CHECK_THAT(reader_error(folder, "x_m,ground_m\n0,0\n10,high\n"),
-             Contains("profile.csv line 3: ground_m 'high' is not a finite number"));
+             Contains("profile.csv' line 3: ground_m 'high' is not a finite decimal number"));
   CHECK_THAT(reader_error(folder, "x_m,ground_m\n0,0\n10 m,1\n"),
-             Contains("profile.csv line 3: x_m '10 m' is not a finite number"));
+             Contains("profile.csv' line 3: x_m '10 m' is not a finite decimal number"));
   CHECK_THAT(reader_error(folder, "x_m,ground_m\n0,0\nnan,1\n"),
-             Contains("line 3: x_m 'nan' is not a finite number"));
+             Contains("line 3: x_m 'nan' is not a finite decimal number"));
   CHECK_THAT(reader_error(folder, "x_m,ground_m\n0,0\n10,1\n10,2\n"),
-             Contains("profile.csv line 4: x_m = 10 is not above the previous 10"));
+             Contains("profile.csv' line 4: x_m = 10 is not above the previous 10"));
   CHECK_THAT(reader_error(folder, "x_m,ground_m\n0,0\n"), Contains("needs at least two rows"));
   CHECK_THAT(reader_error(folder, "# nothing\n"), Contains("no header"));
-  CHECK_THROWS_WITH(read_ground_profile(folder / "missing.csv"), Contains("missing.csv: cannot"));
+  CHECK_THROWS_WITH(read_ground_profile(folder / "missing.csv"), Contains("missing.csv': cannot"));
+}
+
+TEST_CASE("terrain command: numbers are decimal only, and a line is quoted short and escaped",
+          "[terrain]") {
+  const TemporaryFolder folder;
+  for (const char* bad : {"0x10", "inf", "-infinity", "1e400", "0x1p3", "1_000"}) {
+    INFO(bad);
+    CHECK_THAT(reader_error(folder, std::string("x_m,ground_m\n0,0\n1000,") + bad + "\n"),
+               Contains(fmt::format("line 3: ground_m '{}' is not a finite decimal number", bad)));
+  }
+  CHECK(reader_error(folder, "x_m,ground_m\n-1e3,+2.5\n 1000 ,0.\n").empty());
+  const std::string with_nul = reader_error(folder, std::string("x_m,ground_m\n0,0\n1\0x,2\n", 23));
+  CHECK_THAT(with_nul, Contains("x_m '1\\x00x' is not a finite decimal number"));
+  CHECK(with_nul.find('\0') == std::string::npos);
+  // A file that is no profile (binary, or a text of another kind) shows at most a short excerpt.
+  std::string binary(4096, '\xff');
+  binary[10] = '\x1b';
+  const std::string refused = reader_error(folder, binary);
+  CHECK_THAT(refused, Contains("the header must be 'x_m,ground_m', not '\\xff"));
+  CHECK_THAT(refused, Contains("(4096 bytes)"));
+  CHECK(refused.size() < 400);
+  CHECK(refused.find('\x1b') == std::string::npos);
+  const std::string secret = "root:$6$" + std::string(200, 's') + ":19000:0:99999:7:::";
+  const std::string other_file = reader_error(folder, secret + "\nmore\n");
+  CHECK(other_file.find(secret) == std::string::npos);
+}
+
+TEST_CASE("terrain command: a profile's fault is at command.parameters.profile, with its line",
+          "[terrain]") {
+  const TemporaryFolder folder;
+  write(folder / "bad.csv", "x_m,ground_m\n0,0\n0x10,5\n");
+  const nlohmann::json parameters = {
+      {"profile", "bad.csv"}, {"clearance_m", 150.0}, {"speed_mps", 130.0}};
+  try {
+    make_terrain_command(parameters, folder.path(), "command.parameters");
+    FAIL("accepted");
+  } catch (const ParameterError& e) {
+    CHECK(e.path() == "command.parameters.profile");
+    CHECK_THAT(e.reason(), Contains("bad.csv' line 3: x_m '0x10' is not a finite decimal number"));
+  }
 }
 
 TEST_CASE("terrain command: the factory reads its parameters strictly", "[terrain]") {
@@ -247,7 +289,7 @@ TEST_CASE("terrain command: the factory reads its parameters strictly", "[terrai
   CHECK_THAT(error(d), StartsWith("command.parameters.profile: must be a string"));
   d = good;
   d["profile"] = "no_such.csv";
-  CHECK_THAT(error(d), Contains("no_such.csv: cannot"));
+  CHECK_THAT(error(d), Contains("no_such.csv': cannot"));
   CHECK_THAT(error(nlohmann::json::array()), StartsWith("command.parameters: must be an object"));
 }
 

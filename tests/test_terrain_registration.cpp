@@ -48,7 +48,7 @@ TEST_CASE("bad terrain parameters are refused naming their JSON path", "[terrain
   CHECK(refused(p) == "command.parameters.speed_mps");
   p = good;
   p["profile"] = "terrain/no_such_profile.csv";
-  CHECK(refused(p) == "command.parameters");  // the reader names the file
+  CHECK(refused(p) == "command.parameters.profile");  // the reader names the file
 }
 
 TEST_CASE("the terrain scenario reads and flies the shipped profile", "[terrain]") {

@@ -7,6 +7,7 @@
 #include "ctol/foundation/enum_names.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/foundation/exit_codes.hpp"
+#include "ctol/foundation/input_text.hpp"
 #include "ctol/foundation/parameters.hpp"
 #include "ctol/foundation/registry.hpp"
 
@@ -14,6 +15,7 @@
 #include "ctol/results/provenance.hpp"
 #include "ctol/results/result_folder.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/results/strict_json.hpp"
 
 #include "ctol/linalg/care.hpp"
 #include "ctol/linalg/dual.hpp"

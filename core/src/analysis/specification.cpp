@@ -42,22 +42,24 @@ void require_object(const nlohmann::json& value, std::string_view where) {
   }
 }
 
-// A finite number in [low, high], named by its JSON path.
-double number_in(const nlohmann::json& value, const std::string& where, double low, double high) {
+// A finite number from low (or above it, when `low_excluded`) to high, named by its JSON path; the
+// message says which ends are allowed.
+double number_in(const nlohmann::json& value, const std::string& where, double low, double high,
+                 bool low_excluded = false) {
   if (!value.is_number()) {
     throw InputError(fmt::format("{}: must be a number, not {}", where, value.type_name()));
   }
   const double x = value.get<double>();
-  if (!std::isfinite(x) || x < low || x > high) {
-    throw InputError(fmt::format("{} = {}: must be from {} to {}", where, x, low, high));
+  const bool above_low = low_excluded ? x > low : x >= low;
+  if (!std::isfinite(x) || !above_low || x > high) {
+    throw InputError(fmt::format("{} = {}: must be {} {} and at most {}", where, x,
+                                 low_excluded ? "above" : "at least", low, high));
   }
   return x;
 }
 
 double positive_number(const nlohmann::json& value, const std::string& where, double high) {
-  const double x = number_in(value, where, 0.0, high);
-  if (!(x > 0.0)) throw InputError(fmt::format("{} = {}: must be positive", where, x));
-  return x;
+  return number_in(value, where, 0.0, high, true);
 }
 
 RangeLimit range_from_json(const nlohmann::json& value, const std::string& where, double low,

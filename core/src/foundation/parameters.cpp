@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ctol/foundation/input_text.hpp"
+
 namespace ctol {
 namespace {
 
@@ -80,7 +82,8 @@ void check_value(const json& value, const ParameterSpec& s, const std::string& p
       if (!s.choices.empty() && std::find(s.choices.begin(), s.choices.end(),
                                           value.get<std::string>()) == s.choices.end()) {
         throw ParameterError(
-            path, fmt::format("unknown value {} (must be {})", value.dump(), type_in_words(s)));
+            path, fmt::format("unknown value {} (must be {})",
+                              quoted_excerpt(value.get<std::string>()), type_in_words(s)));
       }
       return;
     case ParameterType::numbers:

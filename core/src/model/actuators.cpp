@@ -8,34 +8,42 @@
 
 #include "ctol/foundation/enum_names.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/parameters.hpp"
 
 namespace ctol {
 
+// Each fault at actuators.<field>, in the names and units of an aircraft file's actuators section
+// and of a scenario's overrides.
 void validate(const ActuatorLimits& l) {
-  auto require = [](bool ok, const char* field, double value, const char* rule) {
+  constexpr double degree = std::numbers::pi / 180.0;
+  auto require = [](bool ok, const char* field, double value, const char* unit, const char* rule) {
     if (!ok) {
-      throw InputError(fmt::format("actuators: '{}' = {:g} {}", field, value, rule));
+      throw ParameterError(fmt::format("actuators.{}", field),
+                           fmt::format("{:g}{} {}", value, unit, rule));
     }
   };
   auto finite = [](double x) { return std::isfinite(x); };
   require(finite(l.thrust_to_weight_max) && l.thrust_to_weight_max > 0.0, "thrust_to_weight_max",
-          l.thrust_to_weight_max, "must be positive");
+          l.thrust_to_weight_max, "", "must be above 0");
   require(finite(l.thrust_to_weight_min) && l.thrust_to_weight_min >= 0.0 &&
               l.thrust_to_weight_min < l.thrust_to_weight_max,
-          "thrust_to_weight_min", l.thrust_to_weight_min,
-          "must be >= 0 and below thrust_to_weight_max");
-  require(finite(l.elevator_max_rad) && l.elevator_max_rad > 0.0, "elevator_max_rad",
-          l.elevator_max_rad, "must be positive");
+          "thrust_to_weight_min", l.thrust_to_weight_min, "",
+          "must be at least 0 and below thrust_to_weight_max");
+  require(finite(l.elevator_max_rad) && l.elevator_max_rad > 0.0, "elevator_max_deg",
+          l.elevator_max_rad / degree, " deg", "must be above 0");
   require(finite(l.engine_time_constant_s) && l.engine_time_constant_s >= 0.0,
-          "engine_time_constant_s", l.engine_time_constant_s, "must be >= 0 (0: no lag)");
+          "engine_time_constant_s", l.engine_time_constant_s, " s",
+          "must be at least 0 (0: no lag)");
   require(finite(l.elevator_time_constant_s) && l.elevator_time_constant_s >= 0.0,
-          "elevator_time_constant_s", l.elevator_time_constant_s, "must be >= 0 (0: no servo)");
+          "elevator_time_constant_s", l.elevator_time_constant_s, " s",
+          "must be at least 0 (0: no servo)");
   require(finite(l.elevator_rate_max_radps) && l.elevator_rate_max_radps >= 0.0,
-          "elevator_rate_max_radps", l.elevator_rate_max_radps, "must be >= 0 (0: no limit)");
+          "elevator_rate_max_degps", l.elevator_rate_max_radps / degree, " deg/s",
+          "must be at least 0 (0: no limit)");
   // A rate limit acts on the servo's rate: without a servo there is no rate to limit.
   require(l.elevator_rate_max_radps == 0.0 || l.elevator_time_constant_s > 0.0,
-          "elevator_rate_max_radps", l.elevator_rate_max_radps,
-          "needs elevator_time_constant_s > 0");
+          "elevator_rate_max_degps", l.elevator_rate_max_radps / degree, " deg/s",
+          "needs elevator_time_constant_s above 0");
 }
 
 ActuatorLimits actuator_limits(const ActuatorData& d) {

@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/input_text.hpp"
+#include "ctol/foundation/parameters.hpp"
 #include "ctol/results/input_file_limits.hpp"
 
 namespace ctol {
@@ -47,25 +50,22 @@ double ramp_correction(double u) {
   return 63.0 / 512.0 + kernel_scale * even - 0.5 * std::abs(u);
 }
 
+std::string quoted_path(const std::filesystem::path& file) {
+  return quoted_excerpt(file.string(), kMaxQuotedPathChars);
+}
+
 std::string where_in(const std::filesystem::path& file, std::size_t line) {
-  return fmt::format("{} line {}", file.string(), line);
+  return fmt::format("{} line {}", quoted_path(file), line);
 }
 
 double parse_number(const std::string& text, const std::filesystem::path& file, std::size_t line,
                     const char* column) {
-  std::size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
+  const std::optional<double> value = strict_decimal(text);
+  if (!value) {
+    throw InputError(fmt::format("{}: {} {} is not a finite decimal number", where_in(file, line),
+                                 column, quoted_excerpt(text)));
   }
-  const bool blank_tail = text.find_first_not_of(" \t\r", used) == std::string::npos;
-  if (used == 0 || !blank_tail || !std::isfinite(value)) {
-    throw InputError(
-        fmt::format("{}: {} '{}' is not a finite number", where_in(file, line), column, text));
-  }
-  return value;
+  return *value;
 }
 
 }  // namespace
@@ -73,10 +73,11 @@ double parse_number(const std::string& text, const std::filesystem::path& file, 
 GroundProfile read_ground_profile(const std::filesystem::path& file) {
   std::error_code error;
   const auto size = std::filesystem::file_size(file, error);
-  if (error) throw InputError(fmt::format("{}: cannot read ({})", file.string(), error.message()));
-  if (size > kMaxInputFileBytes) throw InputError(fmt::format("{}: over 1 MiB", file.string()));
+  if (error)
+    throw InputError(fmt::format("{}: cannot read ({})", quoted_path(file), error.message()));
+  if (size > kMaxInputFileBytes) throw InputError(fmt::format("{}: over 1 MiB", quoted_path(file)));
   std::ifstream in(file);
-  if (!in) throw InputError(fmt::format("{}: cannot open", file.string()));
+  if (!in) throw InputError(fmt::format("{}: cannot open", quoted_path(file)));
   GroundProfile profile;
   profile.name = file.filename().string();
   std::string text;
@@ -88,16 +89,16 @@ GroundProfile read_ground_profile(const std::filesystem::path& file) {
     if (text.find_first_not_of(" \t") == std::string::npos || text.front() == '#') continue;
     if (!header) {
       if (text != "x_m,ground_m") {
-        throw InputError(fmt::format("{}: the header must be 'x_m,ground_m', not '{}'",
-                                     where_in(file, line), text));
+        throw InputError(fmt::format("{}: the header must be 'x_m,ground_m', not {}",
+                                     where_in(file, line), quoted_excerpt(text)));
       }
       header = true;
       continue;
     }
     const std::size_t comma = text.find(',');
     if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos) {
-      throw InputError(
-          fmt::format("{}: needs two values 'x_m,ground_m', not '{}'", where_in(file, line), text));
+      throw InputError(fmt::format("{}: needs two values 'x_m,ground_m', not {}",
+                                   where_in(file, line), quoted_excerpt(text)));
     }
     const double x = parse_number(text.substr(0, comma), file, line, "x_m");
     const double z = parse_number(text.substr(comma + 1), file, line, "ground_m");
@@ -108,10 +109,10 @@ GroundProfile read_ground_profile(const std::filesystem::path& file) {
     profile.x_m.push_back(x);
     profile.ground_m.push_back(z);
   }
-  if (!header) throw InputError(fmt::format("{}: no header 'x_m,ground_m'", file.string()));
+  if (!header) throw InputError(fmt::format("{}: no header 'x_m,ground_m'", quoted_path(file)));
   if (profile.x_m.size() < 2) {
     throw InputError(
-        fmt::format("{}: needs at least two rows, has {}", file.string(), profile.x_m.size()));
+        fmt::format("{}: needs at least two rows, has {}", quoted_path(file), profile.x_m.size()));
   }
   return profile;
 }
@@ -121,14 +122,14 @@ TerrainCommand::TerrainCommand(GroundProfile profile, TerrainParameters paramete
   const auto& x = profile_.x_m;
   const auto& g = profile_.ground_m;
   if (x.size() < 2 || g.size() != x.size()) {
-    throw InputError(fmt::format("terrain profile '{}': needs at least two points of x and ground",
-                                 profile_.name));
+    throw InputError(fmt::format("terrain profile {}: needs at least two points of x and ground",
+                                 quoted_path(profile_.name)));
   }
   for (std::size_t i = 0; i < x.size(); ++i) {
     if (!std::isfinite(x[i]) || !std::isfinite(g[i]) || (i > 0 && !(x[i] > x[i - 1]))) {
       throw InputError(
-          fmt::format("terrain profile '{}': point {} must be finite with x above the previous",
-                      profile_.name, i));
+          fmt::format("terrain profile {}: point {} must be finite with x above the previous",
+                      quoted_path(profile_.name), i));
     }
   }
   auto require_positive = [](double value, const char* name) {
@@ -146,9 +147,9 @@ TerrainCommand::TerrainCommand(GroundProfile profile, TerrainParameters paramete
     if (next_slope != previous_slope) {
       if (x[i] < x.front() + w || x[i] > x.back() - w) {
         throw InputError(fmt::format(
-            "terrain profile '{}': the slope changes at x = {} m, within the smoothing half-width "
+            "terrain profile {}: the slope changes at x = {} m, within the smoothing half-width "
             "{} m of an end ({} to {} m): the profile must begin and end flat for at least that",
-            profile_.name, x[i], w, x.front(), x.back()));
+            quoted_path(profile_.name), x[i], w, x.front(), x.back()));
       }
       kink_x_.push_back(x[i]);
       kink_slope_change_.push_back(next_slope - previous_slope);
@@ -299,7 +300,12 @@ std::shared_ptr<const Command> make_terrain_command(const nlohmann::json& parame
   const std::filesystem::path profile_path(parameters["profile"].get<std::string>());
   const std::filesystem::path file =
       profile_path.is_absolute() ? profile_path : base_folder / profile_path;
-  GroundProfile profile = read_ground_profile(file);
+  GroundProfile profile;
+  try {
+    profile = read_ground_profile(file);
+  } catch (const InputError& e) {
+    throw ParameterError(fmt::format("{}.profile", where), e.what());
+  }
   profile.name = profile_path.generic_string();
   return std::make_shared<const TerrainCommand>(std::move(profile), p);
 }

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <set>
 #include <system_error>
 
 #include <fcntl.h>
@@ -12,6 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/input_text.hpp"
+#include "ctol/results/strict_json.hpp"
 #include "system_message.hpp"
 
 namespace ctol {
@@ -163,16 +166,16 @@ void CsvTable::write(const fs::path& path) const {
 }
 
 std::string read_regular_file(const fs::path& path, std::size_t max_bytes, std::string_view what) {
+  const std::string shown = quoted_excerpt(path.string(), kMaxQuotedPathChars);
   // O_NONBLOCK: opening a FIFO with no writer returns at once instead of waiting for one.
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
-    throw InputError(
-        fmt::format("cannot open {} '{}': {}", what, path.string(), system_message(errno)));
+    throw InputError(fmt::format("cannot open {} {}: {}", what, shown, system_message(errno)));
   }
   struct stat status {};
   if (::fstat(fd, &status) != 0 || !S_ISREG(status.st_mode)) {
     ::close(fd);
-    throw InputError(fmt::format("{} '{}' is not a regular file", what, path.string()));
+    throw InputError(fmt::format("{} {} is not a regular file", what, shown));
   }
   // At most one byte past the cap, whatever size the file claims.
   std::string text;
@@ -183,8 +186,7 @@ std::string read_regular_file(const fs::path& path, std::size_t max_bytes, std::
     if (n < 0) {
       const int cause = errno;
       ::close(fd);
-      throw InputError(
-          fmt::format("cannot read {} '{}': {}", what, path.string(), system_message(cause)));
+      throw InputError(fmt::format("cannot read {} {}: {}", what, shown, system_message(cause)));
     }
     if (n == 0) break;
     text.append(buffer, static_cast<std::size_t>(n));
@@ -195,36 +197,168 @@ std::string read_regular_file(const fs::path& path, std::size_t max_bytes, std::
         max_bytes % (std::size_t{1} << 30) == 0   ? fmt::format("{} GiB", max_bytes >> 30)
         : max_bytes % (std::size_t{1} << 20) == 0 ? fmt::format("{} MiB", max_bytes >> 20)
                                                   : fmt::format("{} bytes", max_bytes);
-    throw InputError(fmt::format("{} '{}' is larger than {}; not read", what, path.string(), cap));
+    throw InputError(fmt::format("{} {} is larger than {}; not read", what, shown, cap));
   }
   return text;
 }
 
-nlohmann::json parse_json(std::string_view text, std::string_view what) {
-  if (text.find('\0') != std::string_view::npos) {
-    throw InputError(fmt::format("{} is not valid JSON: it holds a NUL byte", what));
+namespace {
+
+// One open object or array of the document being built, and where it sits in its parent.
+struct OpenContainer {
+  nlohmann::json* value;
+  std::string segment;  // its key in the parent object, or its index in the parent array
+  bool in_array = false;
+  std::set<std::string> keys{};
+  std::string pending_key{};  // the key whose value comes next
+};
+
+// A DOM builder that refuses what nlohmann's own accepts silently (a key given twice: the last
+// wins) and names the place of every fault.
+class StrictJsonBuilder : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  explicit StrictJsonBuilder(int max_depth) : max_depth_(max_depth) {}
+  nlohmann::json document;
+  std::string error, pointer, dotted;  // the first fault; empty while the text is valid
+
+  bool null() override { return add(nullptr); }
+  bool boolean(bool value) override { return add(value); }
+  bool number_integer(number_integer_t value) override { return add(value); }
+  bool number_unsigned(number_unsigned_t value) override { return add(value); }
+  bool number_float(number_float_t value, const string_t&) override { return add(value); }
+  bool string(string_t& value) override {
+    if (value.find('\0') != std::string::npos) return fail("a string holds a NUL (\\u0000)", true);
+    return add(std::move(value));
   }
-  // The parser itself keeps its own stack, but the walks over a document recurse: refuse the
-  // depth before a document exists.
-  const auto limit_depth = [](int depth, nlohmann::json::parse_event_t event, nlohmann::json&) {
-    if (depth >= kMaxJsonDepth && (event == nlohmann::json::parse_event_t::object_start ||
-                                   event == nlohmann::json::parse_event_t::array_start)) {
-      throw InputError(fmt::format("nested deeper than {} levels", kMaxJsonDepth));
+  bool binary(binary_t&) override { return fail("binary values are not JSON", true); }
+  bool start_object(std::size_t) override { return open(nlohmann::json::object()); }
+  bool start_array(std::size_t) override { return open(nlohmann::json::array()); }
+  bool end_object() override { return close(); }
+  bool end_array() override { return close(); }
+  bool key(string_t& name) override {
+    if (name.find('\0') != std::string::npos) return fail("a key holds a NUL (\\u0000)", false);
+    if (!open_.back().keys.insert(name).second) {
+      return fail(fmt::format("key {} appears twice in one object", quoted_excerpt(name)), false);
     }
+    open_.back().pending_key = name;
     return true;
-  };
-  try {
-    return nlohmann::json::parse(text.begin(), text.end(), limit_depth);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("{} is not valid JSON: {}", what, e.what()));
-  } catch (const InputError& e) {
-    throw InputError(fmt::format("{} is not valid JSON: {}", what, e.what()));
   }
+  bool parse_error(std::size_t, const std::string& token,
+                   const nlohmann::detail::exception& e) override {
+    // "[json.exception.parse_error.101] parse error at ...; last read: '<token>'": the text after
+    // the id, with the token it echoes quoted short and escaped.
+    std::string text = e.what();
+    if (const std::size_t id_end = text.find("] "); id_end != std::string::npos) {
+      text.erase(0, id_end + 2);
+    }
+    if (const std::size_t last = text.find("; last read: "); last != std::string::npos) {
+      text = fmt::format("{}; last read: {}", text.substr(0, last), quoted_excerpt(token));
+    }
+    return fail(std::move(text), true);
+  }
+
+ private:
+  int max_depth_;
+  std::vector<OpenContainer> open_;
+
+  // The place of the innermost open container, and with `pending` of the value it waits for.
+  void locate(bool pending) {
+    pointer.clear();
+    dotted.clear();
+    auto append = [&](const std::string& segment, bool index) {
+      const std::string shown = escaped_excerpt(segment);
+      pointer.append("/").append(shown);
+      if (index) {
+        dotted.append("[").append(shown).append("]");
+      } else {
+        if (!dotted.empty()) dotted.push_back('.');
+        dotted.append(shown);
+      }
+    };
+    for (std::size_t i = 1; i < open_.size(); ++i) {
+      if (pointer.size() > kMaxQuotedPathChars) {  // a deep place keeps its first levels
+        pointer += "/...";
+        dotted += "...";
+        return;
+      }
+      append(open_[i].segment, open_[i].in_array);
+    }
+    if (pending && !open_.empty()) {
+      const OpenContainer& top = open_.back();
+      if (top.value->is_array()) {
+        append(std::to_string(top.value->size()), true);
+      } else if (!top.pending_key.empty()) {
+        append(top.pending_key, false);
+      }
+    }
+  }
+  bool fail(std::string reason, bool pending) {
+    if (error.empty()) {
+      error = std::move(reason);
+      locate(pending);
+    }
+    return false;
+  }
+  // Puts `value` in the innermost open container; the whole document when there is none.
+  nlohmann::json* add(nlohmann::json value) {
+    if (open_.empty()) {
+      document = std::move(value);
+      return &document;
+    }
+    nlohmann::json& container = *open_.back().value;
+    if (container.is_array()) {
+      container.push_back(std::move(value));
+      return &container.back();
+    }
+    nlohmann::json& slot = container[open_.back().pending_key];
+    slot = std::move(value);
+    return &slot;
+  }
+  bool open(nlohmann::json container) {
+    if (static_cast<int>(open_.size()) >= max_depth_) {
+      return fail(fmt::format("nested deeper than {} levels", max_depth_), true);
+    }
+    OpenContainer entry{nullptr, "", false};
+    if (!open_.empty()) {
+      const OpenContainer& parent = open_.back();
+      entry.in_array = parent.value->is_array();
+      entry.segment = entry.in_array ? std::to_string(parent.value->size()) : parent.pending_key;
+    }
+    entry.value = add(std::move(container));
+    open_.push_back(std::move(entry));
+    return true;
+  }
+  bool close() {
+    open_.pop_back();
+    return true;
+  }
+};
+
+}  // namespace
+
+nlohmann::json parse_json(std::string_view text, std::string_view what, int max_depth) {
+  // The parser would take a NUL byte for the end of the text and ignore what follows it.
+  if (const std::size_t nul = text.find('\0'); nul != std::string_view::npos) {
+    throw JsonError(what, fmt::format("a NUL byte at offset {}", nul), "", "");
+  }
+  // The parser keeps its own stack, but the walks over a document recurse: the depth is refused
+  // before a document exists.
+  StrictJsonBuilder builder(max_depth);
+  const bool parsed = nlohmann::json::sax_parse(text.begin(), text.end(), &builder);
+  if (!parsed || !builder.error.empty()) {
+    throw JsonError(what, builder.error.empty() ? "not JSON" : builder.error, builder.pointer,
+                    builder.dotted);
+  }
+  return std::move(builder.document);
+}
+
+nlohmann::json parse_json(std::string_view text, std::string_view what) {
+  return parse_json(text, what, kMaxJsonDepth);
 }
 
 nlohmann::json read_json(const fs::path& path) {
   return parse_json(read_regular_file(path, kMaxJsonFileBytes, "JSON file"),
-                    fmt::format("'{}'", path.string()));
+                    quoted_excerpt(path.string(), kMaxQuotedPathChars));
 }
 
 nlohmann::json number_or_null(double x) {

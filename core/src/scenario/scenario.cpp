@@ -4,7 +4,6 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
-#include <set>
 #include <vector>
 
 #include <fmt/format.h>
@@ -12,6 +11,7 @@
 
 #include "ctol/control/tracking_controller.hpp"
 #include "ctol/controllers/feedforward_reference.hpp"
+#include "ctol/foundation/input_text.hpp"
 #include "ctol/foundation/parameters.hpp"
 #include "ctol/model/trim.hpp"
 #include "ctol/model/turbulence.hpp"
@@ -19,6 +19,7 @@
 #include "ctol/reference/manoeuvre_limits.hpp"
 #include "ctol/results/input_file_limits.hpp"
 #include "ctol/results/results_io.hpp"
+#include "ctol/results/strict_json.hpp"
 #include "ctol/simulation/integrator_registry.hpp"
 
 namespace ctol {
@@ -80,8 +81,12 @@ Disturbance disturbance_from(const json& value) {
 
 // Overrides of the flown aircraft file's actuator limits; null keeps the file's value.
 const ParameterList& actuator_parameters() {
-  auto limit = [](const char* name, const char* what, double high) {
-    return ParameterSpec{.name = name, .description = what, .minimum = 0.0, .maximum = high};
+  auto limit = [](const char* name, const char* what, double high, bool zero_allowed = true) {
+    return ParameterSpec{.name = name,
+                         .description = what,
+                         .minimum = 0.0,
+                         .maximum = high,
+                         .minimum_excluded = !zero_allowed};
   };
   static const ParameterList list = {
       {.name = "mode",
@@ -93,38 +98,17 @@ const ParameterList& actuator_parameters() {
        .type = ParameterType::boolean,
        .default_value = false,
        .description = "limited only: engine lag and elevator servo with its rate limit"},
-      limit("thrust_to_weight_max", "thrust limit, T/W", 10.0),
-      limit("thrust_to_weight_min", "idle thrust, T/W", 10.0),
-      limit("elevator_max_deg", "elevator travel, deg", 90.0),
-      limit("engine_time_constant_s", "engine lag, s", 100.0),
-      limit("elevator_time_constant_s", "elevator servo lag, s", 100.0),
-      limit("elevator_rate_max_degps", "elevator rate limit, deg/s", 1e3)};
+      limit("thrust_to_weight_max", "limited only: thrust limit, T/W", 10.0, false),
+      limit("thrust_to_weight_min", "limited only: idle thrust, T/W", 10.0),
+      limit("elevator_max_deg", "limited only: elevator travel, deg", 90.0, false),
+      limit("engine_time_constant_s", "limited only: engine lag, s", 100.0),
+      limit("elevator_time_constant_s", "limited only: elevator servo lag, s", 100.0),
+      limit("elevator_rate_max_degps", "limited only: elevator rate limit, deg/s", 1e3)};
   return list;
 }
 
-// A JSON parse that refuses duplicated keys (the last would silently win) and deep nesting.
-json parse_strictly(const std::string& text, const std::string& where) {
-  std::vector<std::set<std::string>> keys;
-  std::string error;
-  auto callback = [&](int depth, json::parse_event_t event, json& parsed) {
-    if (depth > 16 && error.empty()) error = "nested deeper than 16 levels";
-    if (event == json::parse_event_t::object_start) keys.emplace_back();
-    if (event == json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
-    if (event == json::parse_event_t::key && !keys.empty() &&
-        !keys.back().insert(parsed.get<std::string>()).second && error.empty()) {
-      error = fmt::format("key '{}' appears twice", parsed.get<std::string>());
-    }
-    return true;
-  };
-  json document;
-  try {
-    document = json::parse(text, callback);
-  } catch (const json::parse_error& e) {
-    throw ScenarioError(where, "(top level)", fmt::format("not valid JSON ({})", e.what()));
-  }
-  if (!error.empty()) throw ScenarioError(where, "(top level)", error);
-  return document;
-}
+// Scenario files nest 4 levels; the suite's JSON parse with a tighter depth.
+constexpr int kMaxScenarioDepth = 16;
 
 AircraftData aircraft_named(const json& value, const std::string& key,
                             const std::filesystem::path& folder) {
@@ -152,7 +136,12 @@ Actuators actuators_from(const json& value, const AircraftData& flown) {
   }
   bool overridden = false;
   for (const ParameterSpec& s : actuator_parameters()) {
-    if (s.type == ParameterType::number && !p[s.name].is_null()) overridden = true;
+    if (s.type != ParameterType::number || p[s.name].is_null()) continue;
+    if (a.mode == ActuatorMode::ideal) {
+      throw ParameterError(json_path("actuators", s.name),
+                           "a limit needs mode \"limited\" (ideal actuators act as commanded)");
+    }
+    overridden = true;
   }
   if (!flown.actuators && (overridden || a.mode == ActuatorMode::limited)) {
     throw ParameterError("actuators",
@@ -170,11 +159,7 @@ Actuators actuators_from(const json& value, const AircraftData& flown) {
   set("engine_time_constant_s", limits.engine_time_constant_s, 1.0);
   set("elevator_time_constant_s", limits.elevator_time_constant_s, 1.0);
   set("elevator_rate_max_degps", limits.elevator_rate_max_radps, kDegree);
-  try {
-    validate(limits);
-  } catch (const InputError& e) {
-    throw ParameterError("actuators", e.what());
-  }
+  validate(limits);  // ParameterError at actuators.<field>: the two limits that depend on another
   a.limits = limits;
   return a;
 }
@@ -193,7 +178,7 @@ void read_initial_state(const json& value, Scenario& s) {
       }
     }
     throw ParameterError("initial_state",
-                         fmt::format("unknown value {}: {}", value.dump(), expected));
+                         fmt::format("unknown value {}: {}", quoted_excerpt(kind), expected));
   }
   const ParameterList list = {{.name = "initial_state",
                                .type = ParameterType::numbers,
@@ -226,14 +211,22 @@ std::pair<std::string, json> named_entry(const json& value, const std::string& k
     throw ParameterError(json_path(key, name_key),
                          fmt::format("must be a string, not {}", json_type_in_words(name)));
   }
-  return {name.get<std::string>(), value.value("parameters", json::object())};
+  if (!value.contains("parameters")) {
+    throw ParameterError(json_path(key, "parameters"), "missing (an object; {} for the defaults)");
+  }
+  const json& parameters = value["parameters"];
+  if (!parameters.is_object()) {
+    throw ParameterError(json_path(key, "parameters"),
+                         fmt::format("must be an object, not {}", json_type_in_words(parameters)));
+  }
+  return {name.get<std::string>(), parameters};
 }
 
 void read_command(const json& value, const std::filesystem::path& folder, Scenario& s) {
   const auto [type, parameters] = named_entry(value, "command", "type");
   if (!CommandRegistry::instance().contains(type)) {
     throw ParameterError("command.type",
-                         fmt::format("unknown command {} (known: {})", json(type).dump(),
+                         fmt::format("unknown command {} (known: {})", quoted_excerpt(type),
                                      fmt::join(CommandRegistry::instance().names(), ", ")));
   }
   const CommandType& entry = CommandRegistry::instance().find(type);
@@ -247,7 +240,7 @@ void read_integrator(const json& value, Scenario& s) {
   const auto [name, parameters] = named_entry(value, "integrator", "name");
   if (!IntegratorRegistry::instance().contains(name)) {
     throw ParameterError("integrator.name",
-                         fmt::format("unknown integrator {} (known: {})", json(name).dump(),
+                         fmt::format("unknown integrator {} (known: {})", quoted_excerpt(name),
                                      fmt::join(IntegratorRegistry::instance().names(), ", ")));
   }
   const IntegratorType& entry = IntegratorRegistry::instance().find(name);
@@ -317,7 +310,8 @@ Scenario read_document(const json& document, const std::filesystem::path& file) 
 
 ScenarioError::ScenarioError(const std::string& file, const std::string& path,
                              const std::string& reason)
-    : InputError(fmt::format("scenario file '{}': {}: {}", file, path, reason)),
+    : InputError(fmt::format("scenario file {}: {}: {}", quoted_excerpt(file, kMaxQuotedPathChars),
+                             escaped_excerpt(path, kMaxQuotedPathChars), reason)),
       file_(file),
       path_(path),
       reason_(reason) {}
@@ -377,7 +371,12 @@ json read_scenario_document(const std::filesystem::path& file) {
   } catch (const InputError& e) {
     throw ScenarioError(file.string(), "(top level)", e.what());
   }
-  return parse_strictly(text, file.string());
+  try {
+    return parse_json(text, "the text", kMaxScenarioDepth);
+  } catch (const JsonError& e) {
+    throw ScenarioError(file.string(), e.dotted_path().empty() ? "(top level)" : e.dotted_path(),
+                        fmt::format("not valid JSON: {}", e.reason()));
+  }
 }
 
 Scenario read_scenario_file(const std::filesystem::path& file) {

@@ -1,11 +1,16 @@
 #include "ctol/simulation/integrator_registry.hpp"
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 namespace ctol {
 namespace {
 
 using nlohmann::json;
+
+// The smallest largest step a scenario may ask for: below it the step is lost in the rounding of
+// the time (1e-9 s is 1e-13 of the longest run).
+constexpr double kMinMaxStepS = 1e-9;
 
 // The tolerances of the figures (simulation.hpp's defaults) for every method: a change of
 // method alone then changes no accuracy request.
@@ -24,7 +29,7 @@ ParameterList tolerance_parameters() {
            .minimum_excluded = true},
           {.name = "max_step",
            .default_value = defaults.max_step,
-           .description = "largest step, s (0: no limit)",
+           .description = "largest step, s (0: no limit; otherwise at least 1e-9)",
            .minimum = 0.0,
            .maximum = 1e4}};
 }
@@ -50,6 +55,11 @@ OdeOptions tolerances_from(const json& p, OdeMethod method) {
   o.relative_tolerance = p["relative_tolerance"].get<double>();
   o.absolute_tolerance = p["absolute_tolerance"].get<double>();
   o.max_step = p["max_step"].get<double>();
+  if (o.max_step != 0.0 && o.max_step < kMinMaxStepS) {
+    throw ParameterError("max_step", fmt::format("{} is out of range: must be 0 (no limit) or "
+                                                 "at least {:g} s",
+                                                 p["max_step"].dump(), kMinMaxStepS));
+  }
   return o;
 }
 
@@ -102,8 +112,8 @@ OdeOptions integrator_options(const std::string& name, const json& parameters,
   const json checked = checked_parameters(parameters, entry.parameters, path);
   try {
     return entry.make(checked);
-  } catch (const ParameterError&) {
-    throw;
+  } catch (const ParameterError& e) {  // at a path inside the parameters
+    throw ParameterError(json_path(path, e.path()), e.reason());
   } catch (const InputError& e) {
     throw ParameterError(path, e.what());
   }
