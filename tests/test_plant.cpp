@@ -58,7 +58,8 @@ TEST_CASE("plant: the DC-8 limits are the sourced ones", "[plant]") {
   CHECK_THROWS_WITH(validate(bad), Catch::Contains("thrust_to_weight_max"));
   bad = l;
   bad.elevator_max_rad = -0.1;
-  CHECK_THROWS_WITH(validate(bad), Catch::Contains("elevator_max_rad"));
+  // Named as an aircraft file and a scenario name it, in degrees.
+  CHECK_THROWS_WITH(validate(bad), Catch::Contains("actuators.elevator_max_deg: -5.72958 deg"));
   bad = l;
   bad.thrust_to_weight_min = 0.5;
   CHECK_THROWS_WITH(validate(bad), Catch::Contains("thrust_to_weight_min"));

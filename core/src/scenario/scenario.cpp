@@ -107,7 +107,8 @@ const ParameterList& actuator_parameters() {
   return list;
 }
 
-// Scenario files nest 4 levels; the suite's JSON parse with a tighter depth.
+// The shipped scenario files nest 3 levels (a spec's range); the suite's JSON parse with a tighter
+// depth.
 constexpr int kMaxScenarioDepth = 16;
 
 AircraftData aircraft_named(const json& value, const std::string& key,
