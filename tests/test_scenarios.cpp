@@ -266,6 +266,21 @@ TEST_CASE("scenarios: a hostile name is echoed short and escaped, never whole", 
     CHECK(text.size() < 600);
     CHECK(text.find('\x1b') == std::string::npos);
   }
+  // A hostile key in the flown aircraft's file is quoted short too.
+  const TemporaryFolder scratch;
+  json aircraft = to_json(dc8_default());
+  aircraft[name] = 1.0;
+  std::ofstream(scratch / "hostile_aircraft.json") << aircraft.dump();
+  json flown = good;
+  flown["flown_aircraft"] = (scratch / "hostile_aircraft.json").string();
+  try {
+    scenario_from_json(flown, kScenarios / "test.json");
+    FAIL("accepted");
+  } catch (const ScenarioError& e) {
+    CHECK(e.path() == "flown_aircraft");
+    CHECK_THAT(e.reason(), Contains("unknown key 'nnnn") && Contains("(100004 bytes)"));
+    CHECK(std::string(e.what()).size() < 600);
+  }
   json unknown_key = good;
   unknown_key[name] = 1;
   try {

@@ -114,6 +114,17 @@ TEST_CASE("specification: read strictly, every fault named by its JSON path", "[
                     StartsWith("scenario.spec.pitch_deg.min = 100"));
 }
 
+TEST_CASE("specification: an unknown verdict name is quoted short and escaped", "[specification]") {
+  try {
+    verdict_from_string(std::string(100000, 'v') + "\x1b");
+    FAIL("accepted");
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    CHECK_THAT(message, StartsWith("unknown verdict 'vvvv") && Contains("\\x1b' (100001 bytes)"));
+    CHECK(message.size() < 300);
+  }
+}
+
 TEST_CASE("specification: the verdicts by name, and the failure classes of a run",
           "[specification]") {
   for (Verdict v : all_verdicts()) CHECK(verdict_from_string(to_string(v)) == v);

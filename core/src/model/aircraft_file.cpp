@@ -7,6 +7,7 @@
 
 #include "aircraft_fields.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/input_text.hpp"
 #include "ctol/model/aircraft.hpp"
 #include "ctol/results/input_file_limits.hpp"
 #include "ctol/results/results_io.hpp"
@@ -27,7 +28,8 @@ SourcedValue sourced_value(const nlohmann::json& entry, std::string_view where,
   if (entry.is_object()) {
     for (const auto& [name, value] : entry.items()) {
       if (name != "value" && name != "source") {
-        throw InputError(fmt::format("{}: field '{}' has unknown key '{}'", where, key, name));
+        throw InputError(
+            fmt::format("{}: field '{}' has unknown key {}", where, key, quoted_excerpt(name)));
       }
     }
     if (!entry.contains("value")) {
@@ -58,7 +60,8 @@ ActuatorData actuators_from_json(const nlohmann::json& section, std::string_view
   for (const ActuatorField& field : kActuatorFields) known.insert(field.key);
   for (const auto& [key, value] : section.items()) {
     if (!known.contains(key)) {
-      throw InputError(fmt::format("{}: unknown key 'actuators.{}'", where, key));
+      throw InputError(
+          fmt::format("{}: unknown key {}", where, quoted_excerpt("actuators." + key)));
     }
   }
   ActuatorData a;
@@ -83,7 +86,7 @@ AircraftData aircraft_from_json(const nlohmann::json& document, std::string_view
   for (const Field& field : kFields) known.insert(field.key);
   for (const auto& [key, value] : document.items()) {
     if (!known.contains(key)) {
-      throw InputError(fmt::format("{}: unknown key '{}'", where, key));
+      throw InputError(fmt::format("{}: unknown key {}", where, quoted_excerpt(key)));
     }
   }
   if (document.contains("name")) {
@@ -141,7 +144,7 @@ class StrictJsonBuilder final : public nlohmann::json_sax<nlohmann::json> {
   bool start_object(std::size_t) override { return open(nlohmann::json::object()); }
   bool key(string_t& name) override {
     if (!keys_.back().insert(name).second) {
-      return fail(fmt::format("field '{}' appears twice", field_with(name)));
+      return fail(fmt::format("field {} appears twice", quoted_excerpt(field_with(name))));
     }
     pending_key_.back() = name;
     return true;
