@@ -4,8 +4,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <exception>
-#include <set>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -209,18 +207,13 @@ void add_list_methods_option(CLI::App& app) {
 }
 
 std::vector<std::string> parse_method_list(const std::string& list) {
-  std::vector<std::string> names;
-  std::set<std::string> seen;
-  std::stringstream in(list);
-  for (std::string name; std::getline(in, name, ',');) {
+  std::vector<std::string> names = parse_name_list(list, "");
+  for (const std::string& name : names) {
     if (!ControllerRegistry::instance().contains(name)) {
       throw InputError(fmt::format("unknown method '{}' ({})", name,
                                    fmt::join(ControllerRegistry::instance().names(), ", ")));
     }
-    if (!seen.insert(name).second) throw InputError(fmt::format("'{}' is listed twice", name));
-    names.push_back(name);
   }
-  if (names.empty()) throw InputError("the list is empty");
   return names;
 }
 

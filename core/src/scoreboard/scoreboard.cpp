@@ -179,21 +179,94 @@ std::vector<std::filesystem::path> chosen_files(const std::filesystem::path& fol
 
 }  // namespace detail
 
+namespace {
+
+const char* file_type_in_words(std::filesystem::file_type type) {
+  using std::filesystem::file_type;
+  switch (type) {
+    case file_type::regular:
+      return "a regular file";
+    case file_type::directory:
+      return "a folder";
+    case file_type::fifo:
+      return "a FIFO";
+    case file_type::socket:
+      return "a socket";
+    case file_type::block:
+    case file_type::character:
+      return "a device";
+    default:
+      return "of no known type";
+  }
+}
+
+// The scenario file of one entry *.json of `folder`: a regular file (a link followed) whose name
+// is a scenario name, else InputError naming the entry.
+void check_scenario_entry(const std::filesystem::path& folder,
+                          const std::filesystem::directory_entry& entry) {
+  const std::string name = entry.path().filename().string();
+  const auto fail = [&](const std::string& why) {
+    return InputError(fmt::format("scenario folder '{}': {}", folder.string(), why));
+  };
+  std::error_code error;
+  const std::filesystem::file_status status = entry.status(error);
+  if (status.type() == std::filesystem::file_type::not_found) {
+    throw fail(fmt::format("'{}' is a symbolic link to no file", name));
+  }
+  if (error) throw fail(fmt::format("'{}': {}", name, error.message()));
+  if (status.type() != std::filesystem::file_type::regular) {
+    throw fail(
+        fmt::format("'{}' is not a regular file ({})", name, file_type_in_words(status.type())));
+  }
+  const std::string stem = entry.path().stem().string();
+  if (const std::string problem = scenario_name_problem(stem); !problem.empty()) {
+    throw fail(fmt::format("'{}': {}", name, problem));
+  }
+}
+
+}  // namespace
+
+std::string scenario_name_problem(std::string_view name) {
+  const auto allowed = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-' || c == '.';
+  };
+  if (name.empty() || name.size() > 200 || name.front() == '-' || name.front() == '.' ||
+      !std::all_of(name.begin(), name.end(), allowed)) {
+    return fmt::format(
+        "'{}' is not a scenario name (1 to 200 letters, digits, '_', '-' and '.', the first not "
+        "'-' or '.')",
+        name);
+  }
+  return {};
+}
+
 std::vector<std::filesystem::path> scenario_files(const std::filesystem::path& folder) {
   std::error_code error;
-  if (!std::filesystem::is_directory(folder, error)) {
+  const std::filesystem::file_status status = std::filesystem::status(folder, error);
+  if (status.type() == std::filesystem::file_type::not_found) {
     throw InputError(fmt::format("scenario folder '{}' does not exist", folder.string()));
   }
+  if (error || status.type() != std::filesystem::file_type::directory) {
+    throw InputError(fmt::format("scenario folder '{}' is not a folder ({})", folder.string(),
+                                 error ? error.message() : file_type_in_words(status.type())));
+  }
   std::vector<std::filesystem::path> files;
-  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
-    if (entry.is_regular_file() && entry.path().extension() == ".json") {
-      files.push_back(entry.path());
-    }
+  std::filesystem::directory_iterator entries(folder, error);
+  for (; !error && entries != std::filesystem::directory_iterator(); entries.increment(error)) {
+    if (entries->path().extension() != ".json") continue;
+    check_scenario_entry(folder, *entries);
+    files.push_back(entries->path());
+  }
+  if (error) {
+    throw InputError(fmt::format("scenario folder '{}': {}", folder.string(), error.message()));
   }
   if (files.empty()) {
     throw InputError(fmt::format("scenario folder '{}' has no *.json file", folder.string()));
   }
-  std::sort(files.begin(), files.end());
+  // By name (the file's name without .json), as the board's rows are.
+  std::sort(files.begin(), files.end(),
+            [](const auto& a, const auto& b) { return a.stem().string() < b.stem().string(); });
   return files;
 }
 
@@ -242,62 +315,6 @@ nlohmann::json to_json(const Scoreboard& board) {
           {"methods", board.methods},
           {"inversion_cpu_time_s", std::move(inversion_times)},
           {"rows", std::move(rows)}};
-}
-
-namespace {
-
-// A results document of this schema version, else InputError.
-void check_results_document(const nlohmann::json& results) {
-  if (!results.is_object() || results.value("schema", "") != "ctol-scoreboard" ||
-      results.value("schema_version", 0) != kScoreboardSchemaVersion || !results.contains("rows") ||
-      !results["rows"].is_array()) {
-    throw InputError(
-        fmt::format("not a scoreboard of schema version {} (schema, "
-                    "schema_version and rows expected)",
-                    kScoreboardSchemaVersion));
-  }
-}
-
-// The index of `name` in `names`, appended when absent.
-std::size_t index_in(std::vector<std::string>& names, const std::string& name) {
-  const auto at = std::find(names.begin(), names.end(), name);
-  if (at != names.end()) return static_cast<std::size_t>(at - names.begin());
-  names.push_back(name);
-  return names.size() - 1;
-}
-
-}  // namespace
-
-std::vector<ScoreboardDifference> verify_scoreboard(const nlohmann::json& results,
-                                                    const std::filesystem::path& scenario_folder,
-                                                    double tolerance, unsigned threads,
-                                                    bool progress_line) {
-  check_results_document(results);
-  const std::filesystem::path folder =
-      scenario_folder.empty() ? std::filesystem::path(results.value("scenario_folder", ""))
-                              : scenario_folder;
-  const nlohmann::json& rows = results["rows"];
-  std::vector<ScoreboardRow> recorded;
-  std::vector<std::string> scenarios, methods;  // each once, in the order of the rows
-  std::vector<ScoreboardCell> cells;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    recorded.push_back(scoreboard_row_from_json(rows[i], fmt::format("rows[{}]", i)));
-    ControllerRegistry::instance().find(recorded.back().method);  // InputError when unknown
-    cells.push_back(
-        {index_in(scenarios, recorded.back().scenario), index_in(methods, recorded.back().method)});
-  }
-  const ScoreboardStudy study(folder, scenarios, methods, cells);
-  SweepOptions sweep;
-  sweep.threads = threads;
-  sweep.progress = progress_line;
-  const std::vector<ScoreboardRow> reruns = study.board(run_sweep(study, sweep).rows).rows;
-  std::vector<ScoreboardDifference> differences;
-  for (std::size_t i = 0; i < recorded.size(); ++i) {
-    for (ScoreboardDifference& d : scoreboard_row_differences(recorded[i], reruns[i], tolerance)) {
-      differences.push_back(std::move(d));
-    }
-  }
-  return differences;
 }
 
 }  // namespace ctol

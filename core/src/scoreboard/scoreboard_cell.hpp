@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "ctol/analysis/specification.hpp"
 #include "ctol/scenario/flight.hpp"
 #include "ctol/scenario/run.hpp"
@@ -47,5 +49,14 @@ std::vector<std::string> chosen_methods(const std::vector<std::string>& requeste
 // unknown name.
 std::vector<std::filesystem::path> chosen_files(const std::filesystem::path& folder,
                                                 const std::vector<std::string>& requested);
+
+// A row of the schema read from JSON as far as it goes: each field missing or of another type is
+// one violation in `out` (its JSON path under `where`), and the rest is read on. Fields the
+// schema does not have are not looked at.
+ScoreboardRow row_from_json(const nlohmann::json& j, const std::string& where,
+                            std::vector<ScoreboardViolation>& out);
+// The fields of a row and of one of its margins, in the schema's order.
+std::vector<std::string> row_field_names();
+std::vector<std::string> margin_field_names();
 
 }  // namespace ctol::detail

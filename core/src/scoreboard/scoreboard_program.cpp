@@ -7,7 +7,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
@@ -54,20 +53,6 @@ int launcher_rank() {
     if (const char* value = std::getenv(name)) return std::atoi(value);
   }
   return 0;
-}
-
-std::vector<std::string> split_list(const std::string& option, const std::string& text) {
-  std::vector<std::string> names;
-  std::stringstream in(text);
-  for (std::string name; std::getline(in, name, ',');) {
-    if (name.empty()) throw InputError(option + ": an empty name in '" + text + "'");
-    if (std::find(names.begin(), names.end(), name) != names.end()) {
-      throw InputError(fmt::format("{}: '{}' is listed twice", option, name));
-    }
-    names.push_back(name);
-  }
-  if (names.empty()) throw InputError(option + ": the list is empty");
-  return names;
 }
 
 CLI::Validator count_in(std::uint64_t low, std::uint64_t high) {
@@ -130,11 +115,31 @@ void add_options(CLI::App& app, CommandLine& line) {
       ->capture_default_str();
 }
 
+// --verify re-runs the rows of its file with --scenario-folder, --threads and --tolerance alone:
+// another option given with it, or --tolerance without it, is a bad command line.
+void check_verify_options(const CLI::App& app, const CommandLine& line) {
+  if (line.verify.empty()) {
+    if (app.count("--tolerance") > 0) throw InputError("--tolerance: only used by --verify");
+    return;
+  }
+  for (const char* option :
+       {"--scenarios", "--methods", "--out", "--shard", "--mpi", "--pin", "--list-methods"}) {
+    if (app.count(option) > 0) {
+      throw InputError(fmt::format(
+          "{}: not used by --verify, which re-runs the rows of its file as they are (with "
+          "--scenario-folder, --threads and --tolerance alone)",
+          option));
+    }
+  }
+}
+
 // What the options mean together; InputError (a bad command line) for what they cannot.
 void check_command_line(const CLI::App& app, CommandLine& line, bool have_ranks) {
   line.scenario_folder_given = app.count("--scenario-folder") > 0;
-  if (app.count("--scenarios") > 0) line.scenarios = split_list("--scenarios", line.scenarios_text);
-  if (app.count("--methods") > 0) line.methods = split_list("--methods", line.methods_text);
+  if (app.count("--scenarios") > 0) {
+    line.scenarios = parse_name_list(line.scenarios_text, "--scenarios");
+  }
+  if (app.count("--methods") > 0) line.methods = parse_name_list(line.methods_text, "--methods");
   // Names that are not registered are a bad command line, found before any work.
   for (const std::string& name : line.methods) {
     if (!ControllerRegistry::instance().contains(name)) {
@@ -148,9 +153,7 @@ void check_command_line(const CLI::App& app, CommandLine& line, bool have_ranks)
         "--mpi: this program was built without MPI (the suite's build/scoreboard has it "
         "when OpenMPI was found at configure time)");
   }
-  if (!line.verify.empty() && (line.mpi || app.count("--shard") > 0)) {
-    throw InputError("--verify runs on threads: no --shard or --mpi");
-  }
+  check_verify_options(app, line);
 }
 
 // Parses the command line. nullopt: go on. Otherwise the exit code: 0 after --help, 2 after a bad
@@ -268,11 +271,30 @@ int run_board(int argc, char** argv, const CommandLine& line,
   }
 }
 
+// Each violation of a results file as a line of its own on stderr (the first 100).
+void print_violations(const std::filesystem::path& file,
+                      const std::vector<ScoreboardViolation>& violations) {
+  constexpr std::size_t kShown = 100;
+  for (std::size_t i = 0; i < std::min(violations.size(), kShown); ++i) {
+    print_error(fmt::format("{}: {}: {}", file.string(), violations[i].where, violations[i].what));
+  }
+  if (violations.size() > kShown) {
+    print_error(fmt::format("{}: and {} more violations of schema version {}", file.string(),
+                            violations.size() - kShown, kScoreboardSchemaVersion));
+  }
+}
+
 int run_verify(const CommandLine& line) {
   const nlohmann::json results = read_json(line.verify);
-  const std::vector<ScoreboardDifference> differences = verify_scoreboard(
-      results, line.scenario_folder_given ? line.scenario_folder : std::filesystem::path(),
-      line.tolerance, line.threads, true);
+  std::vector<ScoreboardDifference> differences;
+  try {
+    differences = verify_scoreboard(
+        results, line.scenario_folder_given ? line.scenario_folder : std::filesystem::path(),
+        line.tolerance, line.threads, true);
+  } catch (const ScoreboardSchemaError& e) {
+    print_violations(line.verify, e.violations());
+    return kRunFailed;
+  }
   for (const ScoreboardDifference& d : differences) {
     fmt::print("differs: {} x {}: {}: recorded {}, re-run {}\n", d.scenario, d.method, d.field,
                d.recorded, d.rerun);

@@ -3,17 +3,21 @@
 #include <cmath>
 #include <mutex>
 #include <optional>
+#include <string_view>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ctol/foundation/parameters.hpp"
 #include "ctol/results/results_io.hpp"
 #include "ctol/scoreboard/scoreboard.hpp"
+#include "scoreboard_cell.hpp"
 
 namespace ctol {
 namespace {
 
 using nlohmann::json;
+using Violations = std::vector<ScoreboardViolation>;
 
 // The number fields of a row, in the schema's order (the CSV's too).
 struct NumberField {
@@ -57,37 +61,68 @@ constexpr CountField kCountFields[] = {
     {"rhs_evaluations", &ScoreboardRow::rhs_evaluations},
 };
 
-double number_from(const json& row, const std::string& where, const char* name) {
-  if (!row.contains(name)) throw InputError(fmt::format("{}.{}: missing", where, name));
-  const json& value = row.at(name);
-  if (value.is_null()) return NAN;
-  if (!value.is_number()) {
-    throw InputError(fmt::format("{}.{}: a number or null expected, not {}", where, name,
-                                 json_type_in_words(value)));
+// The number fields of a row: a number or null, but cpu_time_s, a number >= 0 (every run has
+// its time).
+double number_from(const json& object, const std::string& where, const char* name,
+                   Violations& out) {
+  const auto it = object.find(name);
+  if (it == object.end()) {
+    out.push_back({fmt::format("{}.{}", where, name), "missing"});
+    return NAN;
   }
-  return value.get<double>();
+  const bool time = std::string_view(name) == "cpu_time_s";
+  if (it->is_null() && !time) return NAN;
+  if (!it->is_number() || (time && !(it->get<double>() >= 0.0))) {
+    out.push_back({fmt::format("{}.{}", where, name),
+                   fmt::format("{} expected, not {}", time ? "a number >= 0" : "a number or null",
+                               it->is_number() ? fmt::format("{}", it->get<double>())
+                                               : json_type_in_words(*it))});
+    return NAN;
+  }
+  return it->get<double>();
 }
 
-std::string text_from(const json& row, const std::string& where, const char* name) {
-  if (!row.contains(name)) throw InputError(fmt::format("{}.{}: missing", where, name));
-  const json& value = row.at(name);
-  if (!value.is_string()) {
-    throw InputError(
-        fmt::format("{}.{}: a string expected, not {}", where, name, json_type_in_words(value)));
+std::string text_from(const json& object, const std::string& where, const char* name,
+                      Violations& out) {
+  const auto it = object.find(name);
+  if (it == object.end() || !it->is_string()) {
+    out.push_back({fmt::format("{}.{}", where, name),
+                   it == object.end()
+                       ? std::string("missing")
+                       : fmt::format("a string expected, not {}", json_type_in_words(*it))});
+    return {};
   }
-  return value.get<std::string>();
+  return it->get<std::string>();
 }
 
-LimitMargin margin_from(const json& m, const std::string& where) {
-  if (!m.is_object()) throw InputError(where + ": an object expected");
+std::optional<long> count_from(const json& object, const std::string& where, const char* name,
+                               Violations& out) {
+  const auto it = object.find(name);
+  if (it != object.end() && it->is_null()) return std::nullopt;
+  if (it == object.end() || !it->is_number_integer() || it->get<long>() < 0) {
+    out.push_back({fmt::format("{}.{}", where, name),
+                   it == object.end()
+                       ? std::string("missing")
+                       : fmt::format("an integer >= 0 or null expected, not {}",
+                                     it->is_number() ? it->dump() : json_type_in_words(*it))});
+    return std::nullopt;
+  }
+  return it->get<long>();
+}
+
+LimitMargin margin_from(const json& m, const std::string& where, Violations& out) {
   LimitMargin margin;
-  margin.limit = text_from(m, where, "limit");
-  margin.unit = text_from(m, where, "unit");
-  margin.bound = number_from(m, where, "bound");
-  margin.margin = number_from(m, where, "margin");
-  margin.worst_time_s = number_from(m, where, "worst_time_s");
-  margin.worst_value = number_from(m, where, "worst_value");
-  margin.relative_margin = number_from(m, where, "relative_margin");
+  if (!m.is_object()) {
+    out.push_back({where, fmt::format("an object expected, not {}", json_type_in_words(m))});
+    return margin;
+  }
+  margin.limit = text_from(m, where, "limit", out);
+  margin.unit = text_from(m, where, "unit", out);
+  margin.bound = number_from(m, where, "bound", out);
+  margin.margin = number_from(m, where, "margin", out);
+  margin.worst_time_s = number_from(m, where, "worst_time_s", out);
+  margin.worst_value = number_from(m, where, "worst_value", out);
+  margin.relative_margin = number_from(m, where, "relative_margin", out);
   return margin;
 }
 
@@ -170,27 +205,10 @@ json to_json(const ScoreboardRow& row) {
 }
 
 ScoreboardRow scoreboard_row_from_json(const json& j, const std::string& where) {
-  if (!j.is_object()) throw InputError(where + ": an object expected");
-  ScoreboardRow row;
-  for (const TextField& f : kTextFields) row.*f.member = text_from(j, where, f.name);
-  try {
-    row.verdict = verdict_from_string(text_from(j, where, "verdict"));
-  } catch (const InputError& e) {
-    throw InputError(fmt::format("{}.verdict: {}", where, e.what()));
-  }
-  for (const NumberField& f : kNumberFields) row.*f.member = number_from(j, where, f.name);
-  for (const CountField& f : kCountFields) {
-    if (!j.contains(f.name) || !(j.at(f.name).is_number_integer() || j.at(f.name).is_null())) {
-      throw InputError(fmt::format("{}.{}: an integer or null expected", where, f.name));
-    }
-    if (!j.at(f.name).is_null()) row.*f.member = j.at(f.name).get<long>();
-  }
-  if (!j.contains("margins") || !j.at("margins").is_array()) {
-    throw InputError(where + ".margins: an array expected");
-  }
-  const json& margins = j.at("margins");
-  for (std::size_t i = 0; i < margins.size(); ++i) {
-    row.margins.push_back(margin_from(margins[i], fmt::format("{}.margins[{}]", where, i)));
+  Violations violations;
+  ScoreboardRow row = detail::row_from_json(j, where, violations);
+  if (!violations.empty()) {
+    throw InputError(fmt::format("{}: {}", violations[0].where, violations[0].what));
   }
   return row;
 }
@@ -315,6 +333,51 @@ std::vector<ScoreboardDifference> scoreboard_row_differences(const ScoreboardRow
 }
 
 namespace detail {
+
+ScoreboardRow row_from_json(const json& j, const std::string& where,
+                            std::vector<ScoreboardViolation>& out) {
+  ScoreboardRow row;
+  if (!j.is_object()) {
+    out.push_back({where, fmt::format("an object expected, not {}", json_type_in_words(j))});
+    return row;
+  }
+  for (const TextField& f : kTextFields) row.*f.member = text_from(j, where, f.name, out);
+  const std::size_t before = out.size();
+  const std::string verdict = text_from(j, where, "verdict", out);
+  try {
+    if (out.size() == before) row.verdict = verdict_from_string(verdict);
+  } catch (const InputError& e) {
+    out.push_back({where + ".verdict", e.what()});
+  }
+  for (const NumberField& f : kNumberFields) row.*f.member = number_from(j, where, f.name, out);
+  for (const CountField& f : kCountFields) row.*f.member = count_from(j, where, f.name, out);
+  const auto margins = j.find("margins");
+  if (margins == j.end() || !margins->is_array()) {
+    out.push_back({where + ".margins",
+                   margins == j.end()
+                       ? std::string("missing")
+                       : fmt::format("an array expected, not {}", json_type_in_words(*margins))});
+    return row;
+  }
+  for (std::size_t i = 0; i < margins->size(); ++i) {
+    row.margins.push_back(margin_from((*margins)[i], fmt::format("{}.margins[{}]", where, i), out));
+  }
+  return row;
+}
+
+std::vector<std::string> row_field_names() {
+  std::vector<std::string> names;
+  for (const TextField& f : kTextFields) names.emplace_back(f.name);
+  names.emplace_back("verdict");
+  for (const NumberField& f : kNumberFields) names.emplace_back(f.name);
+  for (const CountField& f : kCountFields) names.emplace_back(f.name);
+  names.emplace_back("margins");
+  return names;
+}
+
+std::vector<std::string> margin_field_names() {
+  return {"limit", "unit", "bound", "margin", "worst_time_s", "worst_value", "relative_margin"};
+}
 
 bool set_default_scenario_folder(const char* folder) {
   const std::lock_guard lock(folder_mutex());

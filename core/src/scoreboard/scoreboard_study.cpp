@@ -106,8 +106,11 @@ ScoreboardStudy::ScoreboardStudy(const std::filesystem::path& folder,
   folder_ = std::filesystem::absolute(folder).lexically_normal();
   for (const std::string& method : methods) ControllerRegistry::instance().find(method);
   methods_ = std::move(methods);
+  // Only files of the folder's own listing: a name is never a path.
   std::vector<std::filesystem::path> files;
-  for (const std::string& name : scenarios) files.push_back(folder / (name + ".json"));
+  for (const std::string& name : scenarios) {
+    files.push_back(detail::chosen_files(folder, {name}).at(0));
+  }
   read_scenarios(files);
   for (const ScoreboardCell& cell : cells) {
     if (cell.scenario >= scenarios_.size() || cell.method >= methods_.size()) {

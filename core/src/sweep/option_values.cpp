@@ -1,5 +1,6 @@
 #include "ctol/sweep/option_values.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <string>
 
@@ -45,6 +46,31 @@ Shard parse_shard(std::string_view text) {
   }
   if (index >= count) throw fail("I must lie in [0, N)");
   return {static_cast<std::size_t>(index), static_cast<std::size_t>(count)};
+}
+
+std::vector<std::string> parse_name_list(std::string_view text, std::string_view what) {
+  const auto fail = [&](const std::string& why) {
+    return InputError(fmt::format("{}{}'{}': {}", what, what.empty() ? "" : " ", text, why));
+  };
+  if (text.empty()) {
+    throw InputError(fmt::format("{}{}the list is empty", what, what.empty() ? "" : ": "));
+  }
+  std::vector<std::string> names;
+  for (std::size_t start = 0;;) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const std::string name(text.substr(start, comma - start));
+    if (name.empty()) {
+      throw fail(start == 0             ? "an empty name before the first comma"
+                 : comma == text.size() ? "an empty name after the last comma"
+                                        : "an empty name between two commas");
+    }
+    if (std::find(names.begin(), names.end(), name) != names.end()) {
+      throw fail(fmt::format("'{}' is listed twice", name));
+    }
+    names.push_back(name);
+    if (comma == text.size()) return names;
+    start = comma + 1;
+  }
 }
 
 std::string count_problem(std::string_view text, std::uint64_t low, std::uint64_t high) {

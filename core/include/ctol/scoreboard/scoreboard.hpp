@@ -20,6 +20,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -88,8 +89,15 @@ std::string scoreboard_figure_data(const std::vector<ScoreboardRow>& rows);
 // in the order the CSV has them.
 std::vector<std::string> specification_limit_paths();
 
-// The scenario files of `folder` (*.json directly in it), sorted by name. InputError when the
-// folder does not exist or has none.
+// Why `name` cannot name a scenario, or "" when it can: a scenario name is 1 to 200 letters,
+// digits, '_', '-' and '.', the first not '-' or '.' (no path separator, space, control
+// character, '|' or ',', so that it stays one cell of every table and one item of --scenarios).
+std::string scenario_name_problem(std::string_view name);
+
+// The scenario files of `folder` (*.json directly in it, a symbolic link followed), sorted by
+// name. InputError when the folder does not exist, is not a folder or has none, or for an entry
+// *.json that is not a regular file (a FIFO, a folder, a link that resolves to none) or whose
+// name is no scenario name.
 std::vector<std::filesystem::path> scenario_files(const std::filesystem::path& folder);
 
 struct ScoreboardOptions {
@@ -157,10 +165,38 @@ std::vector<ScoreboardDifference> scoreboard_row_differences(const ScoreboardRow
                                                              const ScoreboardRow& rerun,
                                                              double tolerance);
 
+// A rule of schema version 1 that a results document breaks: where (its JSON path, e.g.
+// "rows[3].margins[1].unit", or "rows" for the document's list) and what.
+struct ScoreboardViolation {
+  std::string where;
+  std::string what;
+};
+
+// A results document that breaks its schema: every violation, in the document's order. Its
+// what() is the first, and how many more there are.
+class ScoreboardSchemaError : public InputError {
+ public:
+  explicit ScoreboardSchemaError(std::vector<ScoreboardViolation> violations);
+  const std::vector<ScoreboardViolation>& violations() const { return violations_; }
+
+ private:
+  std::vector<ScoreboardViolation> violations_;
+};
+
+// Every rule of schema version 1 that `results` breaks (docs/scoreboard.md, Re-checking a
+// results file): the top-level fields and the rows' fields each present once with its type and
+// nothing else, the scenarios sorted scenario names, the methods registered ones in the
+// registry's order, one inversion time per scenario, the rows exactly scenarios x methods in the
+// board's order, and each row's margins the bounds its scenario's specification sets (its
+// scenario read from `scenario_folder`, or the folder the document names when empty), in their
+// order and units. Reads the scenario files only when the rest holds; InputError for a scenario
+// folder or file that cannot be read.
+std::vector<ScoreboardViolation> scoreboard_violations(
+    const nlohmann::json& results, const std::filesystem::path& scenario_folder = {});
+
 // Re-runs every row of a results.json document (its scenarios from `scenario_folder`, or from
-// the folder the document names when empty) and returns the differences. InputError for a
-// document that is not a scoreboard of this schema version, a row that is not of the schema, an
-// unknown method or scenario.
+// the folder the document names when empty) and returns the differences. ScoreboardSchemaError
+// for a document that breaks its schema (scoreboard_violations), found before any re-run.
 // The re-runs go on `threads` threads of the sweep engine (0: the machine's cores), with its
 // progress line on stderr when `progress_line` and stderr is a terminal.
 std::vector<ScoreboardDifference> verify_scoreboard(

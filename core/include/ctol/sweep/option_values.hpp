@@ -1,5 +1,5 @@
-// Readers of the values the suite's options take: a count, a shard. Each refuses what is not
-// exactly such a value with an InputError of one line.
+// Readers of the values the suite's options take: a count, a shard, a list of names. Each
+// refuses what is not exactly such a value with an InputError of one line.
 #pragma once
 
 #include <cstdint>
@@ -21,6 +21,13 @@ std::uint64_t parse_count(std::string_view text, std::uint64_t low, std::uint64_
 // "I/N" with 0 <= I < N <= kMaxStudyCases; anything else is InputError with one line saying
 // what is wrong.
 Shard parse_shard(std::string_view text);
+
+// The one reader of every comma-separated list of names the suite is given (--methods,
+// --scenarios): one name or more, each non-empty and listed once, in the order given. Anything
+// else (a leading, trailing or double comma, a name twice) is InputError, one line:
+// "<what> '<text>': <why>" (without "<what> " when `what` is empty); an empty list is
+// "<what>: the list is empty".
+std::vector<std::string> parse_name_list(std::string_view text, std::string_view what);
 
 // What a command-line validator of a count says: empty when `text` is a count in [low, high]
 // (parse_count), else why it is not, in one line.
