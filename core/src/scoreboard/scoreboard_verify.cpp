@@ -180,9 +180,9 @@ void check_cell(const json& j, std::size_t i, const Grid& grid, const std::strin
     const auto it = j.find(field);
     if (it == j.end() || !it->is_string() || *it == expected) continue;
     out.push_back({fmt::format("{}.{}", where, field),
-                   fmt::format("{} where scenarios x methods put '{}' (row = scenario x {} + "
-                               "method)",
-                               it->dump(), expected, m)});
+                   fmt::format("'{}' where the board's order (scenario by scenario, {} methods "
+                               "each) has '{}'",
+                               it->get<std::string>(), m, expected)});
   }
 }
 
