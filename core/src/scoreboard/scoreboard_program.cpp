@@ -105,12 +105,13 @@ void add_options(CLI::App& app, CommandLine& line) {
   app.add_flag("--mpi", line.mpi,
                "spread the cells over MPI ranks (mpirun -np N ...); rank 0 writes the results");
   app.add_option("--verify", line.verify,
-                 "re-run every row of a results.json (its scenarios from the folder it names, or "
-                 "--scenario-folder) and report each field that differs (exit 1 when any does); "
-                 "writes nothing")
+                 "check a results.json against its schema (each violation named), then re-run "
+                 "every row (its scenarios from the folder it names, or --scenario-folder) and "
+                 "report each field that differs (exit 1 when any does); writes nothing. Takes "
+                 "--scenario-folder, --threads and --tolerance alone")
       ->type_name("FILE")
       ->check(kNotEmpty);
-  app.add_option("--tolerance", line.tolerance, "--verify: relative difference allowed")
+  app.add_option("--tolerance", line.tolerance, "--verify only: relative difference allowed")
       ->check(number_in(0.0, 1.0))
       ->capture_default_str();
 }
