@@ -3,6 +3,8 @@
 // field), reads its scenarios only from the scenario folder, and the command line refuses
 // empty or repeated list items, options --verify does not use, and scenario folders whose
 // *.json entries are no scenario files.
+#include <algorithm>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <utility>
