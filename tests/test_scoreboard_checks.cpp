@@ -162,8 +162,7 @@ TEST_CASE("scoreboard --verify prints every violation as a line of its own and e
 }
 
 // The JSON reader of every file of the suite (read_json) refuses a duplicated key.
-TEST_CASE("scoreboard --verify refuses a results file with a duplicated key",
-          "[scoreboard][!mayfail]") {
+TEST_CASE("scoreboard --verify refuses a results file with a duplicated key", "[scoreboard]") {
   const TemporaryFolder folder;
   const json board = two_by_two_board(folder);
   std::string text = board.dump(2);
@@ -173,7 +172,7 @@ TEST_CASE("scoreboard --verify refuses a results file with a duplicated key",
       folder.path(),
       fmt::format("{} --verify {}", program("scoreboard"), (folder / "duplicated.json").string()));
   CHECK(r.exit_code == 1);
-  CHECK_THAT(r.stderr_text, Contains("schema"));
+  CHECK_THAT(r.stderr_text, Contains("key 'schema' appears twice"));
 }
 
 TEST_CASE("scoreboard and compare refuse an empty or repeated item of a name list (exit 2)",
