@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -146,6 +147,48 @@ TEST_CASE("preview reference: theta*(t) depends on the command up to t + Tp only
   CHECK(ra.at(-options.preview_s - 0.2).theta_dot == 0.0);
 }
 
+TEST_CASE(
+    "preview reference: a recompute interval or a window count out of range is refused by name",
+    "[preview]") {
+  // The path of the ParameterError, "accepted", or the kind of any other error.
+  const auto refused = [](const SaddleDynamics& d, const PreviewOptions& o) -> std::string {
+    try {
+      const PreviewPitchReference r(d, o);
+    } catch (const ParameterError& e) {
+      return e.path();
+    } catch (const std::exception& e) {
+      return std::string("other error: ") + e.what();
+    }
+    return "accepted";
+  };
+  const LinearSaddle saddle = linear_saddle(bump);
+  CHECK(refused(saddle, {.preview_s = 2.0, .interval_s = 1e-30}) == "recompute_interval_s");
+  CHECK(refused(saddle, {.preview_s = 2.0, .interval_s = 1e-20}) == "recompute_interval_s");
+  CHECK(refused(saddle, {.preview_s = 2.0, .interval_s = 1e-6}) == "recompute_interval_s");
+  CHECK(refused(saddle, {.preview_s = 2.0, .interval_s = 9e-4}) == "recompute_interval_s");
+  CHECK(refused(saddle, {.preview_s = 2.0, .interval_s = 1.5}) == "recompute_interval_s");
+  CHECK(refused(saddle, {.preview_s = 1e-3, .interval_s = 5e-4}) == "preview_s");
+  CHECK(refused(saddle, {.preview_s = 2e3, .interval_s = 0.02}) == "preview_s");
+  // A manoeuvre of 1e12 s: more windows than the limit at every interval the range allows.
+  const LinearSaddle long_saddle(kTrim, kA43, kA44, bump, {0.0, 1e12});
+  CHECK(refused(long_saddle, {.preview_s = 2.0, .interval_s = 0.02}) == "recompute_interval_s");
+  CHECK(refused(long_saddle, {.preview_s = 1e3, .interval_s = 500.0}) == "recompute_interval_s");
+  try {
+    const PreviewPitchReference r(saddle, {.preview_s = 2.0, .interval_s = 1e-30});
+  } catch (const ParameterError& e) {
+    CHECK(e.reason().find("from 0.001 s to half the preview (1 s)") != std::string::npos);
+  }
+  try {
+    const PreviewPitchReference r(long_saddle, {.preview_s = 2.0, .interval_s = 0.02});
+  } catch (const ParameterError& e) {
+    CHECK(e.reason().find("at most 1000000 windows") != std::string::npos);
+  }
+  // The shortest interval and the shortest preview are computed: one window per interval.
+  const PreviewPitchReference finest(saddle, {.preview_s = 2e-3, .interval_s = 1e-3});
+  const double span = 2.0 * std::numbers::pi + choose_horizon(saddle, 1e-13).after_s + 2e-3;
+  CHECK(std::abs(static_cast<double>(finest.windows()) - span / 1e-3) < 3.0);
+}
+
 TEST_CASE("preview controller: parameters refused with their JSON path", "[preview]") {
   const DesignContext context{.design_model = scale(dc8_default()), .command = paper_noe()};
   const auto refused = [&](const std::string& name, const json& given) {
@@ -163,6 +206,10 @@ TEST_CASE("preview controller: parameters refused with their JSON path", "[previ
   CHECK(refused(preview, {{"preview_s", 1e4}}) == "parameters.preview_s");
   CHECK(refused(preview, {{"preview", 1.0}}) == "parameters.preview");
   CHECK(refused(preview, {{"recompute_interval_s", 0.0}}) == "parameters.recompute_interval_s");
+  CHECK(refused(preview, {{"recompute_interval_s", 1e-30}}) == "parameters.recompute_interval_s");
+  CHECK(refused(preview, {{"recompute_interval_s", 1e-20}}) == "parameters.recompute_interval_s");
+  CHECK(refused(preview, {{"recompute_interval_s", 9e-4}}) == "parameters.recompute_interval_s");
+  CHECK(refused(preview, {{"preview_s", 1e-3}}) == "parameters.preview_s");
   CHECK(refused(preview, {{"preview_s", 1.0}, {"recompute_interval_s", 0.6}}) ==
         "parameters.recompute_interval_s");
   CHECK(refused("feedforward_feedback", {{"inversion", "newton"}}) == "parameters.inversion");
@@ -218,4 +265,18 @@ TEST_CASE("picard_then_collocation: Picard's solution, bit for bit, where Picard
   CHECK(both.theta_dot == picard.theta_dot);
   CHECK(inversion_method_from_string("collocation") == InversionMethod::collocation);
   CHECK_THROWS_AS(inversion_method_from_string("newton"), InputError);
+}
+
+TEST_CASE("preview controller: more windows than the limit is a parameter error", "[preview]") {
+  // A 1e4 s manoeuvre at the shortest interval: about 1e7 windows.
+  const auto command = std::make_shared<const NoeManeuver>(NoeParameters{
+      .speed_mps = 130.0, .height_m = 250.0, .duration_s = 1e4, .speed_before_mps = 130.0});
+  const DesignContext context{.design_model = scale(dc8_default()), .command = command};
+  try {
+    make_controller("feedforward_feedback_preview", context, {{"recompute_interval_s", 1e-3}});
+    FAIL("accepted");
+  } catch (const ParameterError& e) {
+    CHECK(e.path() == "parameters.recompute_interval_s");
+    CHECK(e.reason().find("at most 1000000 windows") != std::string::npos);
+  }
 }

@@ -8,12 +8,24 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/controllers/controller_registry.hpp"
+#include "ctol/foundation/parameters.hpp"
 #include "ctol/inversion/preview_inversion.hpp"
 
 namespace ctol {
 namespace {
 
 constexpr double kDefaultIntervalS = 0.02;
+
+// The preview reference, its ParameterError (an interval past half the preview, more windows
+// than the inversion computes) named by the parameter's JSON path.
+std::shared_ptr<const PitchReference> preview_reference(const InternalDynamics& dynamics,
+                                                        const PreviewOptions& options) {
+  try {
+    return std::make_shared<const PreviewPitchReference>(dynamics, options);
+  } catch (const ParameterError& e) {
+    throw ParameterError(json_path("parameters", e.path()), e.reason());
+  }
+}
 
 std::unique_ptr<Controller> make_feedforward_feedback_preview(const DesignContext& c,
                                                               const nlohmann::json& p) {
@@ -22,19 +34,12 @@ std::unique_ptr<Controller> make_feedforward_feedback_preview(const DesignContex
   options.interval_s = p["recompute_interval_s"].is_null()
                            ? std::min(kDefaultIntervalS, 0.5 * options.preview_s)
                            : p["recompute_interval_s"].get<double>();
-  if (options.interval_s > 0.5 * options.preview_s) {
-    throw ParameterError(json_path("parameters", "recompute_interval_s"),
-                         fmt::format("{} s is more than half the preview ({} s): the blend of two "
-                                     "windows needs each to reach 2 intervals ahead",
-                                     options.interval_s, options.preview_s));
-  }
   options.inversion = c.inversion;
   options.inversion.compute_residual = false;  // a diagnostic, per window: not needed here
   const InternalDynamics dynamics(c.design_model, c.command, c.airspeed_mps);
-  return std::make_unique<TrackingController>(
-      c.design_model, c.command, feedback_gains_from(p),
-      std::make_shared<const PreviewPitchReference>(dynamics, options),
-      "feedforward_feedback_preview");
+  return std::make_unique<TrackingController>(c.design_model, c.command, feedback_gains_from(p),
+                                              preview_reference(dynamics, options),
+                                              "feedforward_feedback_preview");
 }
 
 ParameterList preview_parameters() {
@@ -42,15 +47,15 @@ ParameterList preview_parameters() {
   list.push_back({.name = "preview_s",
                   .default_value = 2.0,
                   .description = "preview time Tp, s: theta*(t) uses the command over [t, t + Tp]",
-                  .minimum = 0.0,
-                  .maximum = 1e3,
-                  .minimum_excluded = true});
+                  .minimum = kMinPreviewS,
+                  .maximum = kMaxPreviewS});
   list.push_back({.name = "recompute_interval_s",
-                  .description = "a window is computed every this many seconds, at most half "
-                                 "the preview; null: the smaller of 0.02 s and half the preview",
-                  .minimum = 0.0,
-                  .maximum = 500.0,
-                  .minimum_excluded = true});
+                  .description = fmt::format(
+                      "a window is computed every this many seconds, at most half the preview, "
+                      "and at most {} windows; null: the smaller of 0.02 s and half the preview",
+                      kMaxPreviewWindows),
+                  .minimum = kMinPreviewIntervalS,
+                  .maximum = 0.5 * kMaxPreviewS});
   return list;
 }
 

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/parameters.hpp"
 #include "picard_on_grid.hpp"
 
 namespace ctol {
@@ -34,45 +35,90 @@ BoundedSolution invert_window(const SaddleDynamics& d, double start_s, double pr
 }
 
 void check_preview_options(const PreviewOptions& o) {
-  if (!(o.preview_s > 0.0) || !std::isfinite(o.preview_s) || !(o.interval_s > 0.0) ||
-      !(o.interval_s <= 0.5 * o.preview_s)) {
-    throw InputError(fmt::format(
-        "preview inversion: need a preview > 0 and 0 < recompute interval <= preview / 2 (got "
-        "preview {} s, interval {} s)",
-        o.preview_s, o.interval_s));
+  if (!(o.preview_s >= kMinPreviewS && o.preview_s <= kMaxPreviewS)) {
+    throw ParameterError("preview_s", fmt::format("{} s is out of range: must be from {} s to {} s",
+                                                  o.preview_s, kMinPreviewS, kMaxPreviewS));
+  }
+  if (!(o.interval_s >= kMinPreviewIntervalS && o.interval_s <= 0.5 * o.preview_s)) {
+    throw ParameterError(
+        "recompute_interval_s",
+        fmt::format("{} s is out of range: must be from {} s to half the preview ({} s): the blend "
+                    "of two windows needs each to reach 2 intervals ahead",
+                    o.interval_s, kMinPreviewIntervalS, 0.5 * o.preview_s));
   }
 }
 
 namespace {
+
+// The indices k of the first and the last window (start k * interval): the last one that sees
+// level flight only, and the first after which the stable mode has decayed below the truncation
+// tolerance. Checked as preview_window_count says, before any index is made an integer.
+struct WindowRange {
+  long first = 0, last = -1;
+};
+
+WindowRange window_range(const SaddleDynamics& d, const PreviewOptions& o) {
+  check_preview_options(o);
+  const std::vector<double> breaks = d.breakpoints();
+  if (breaks.empty()) return {};  // no manoeuvre: trim throughout
+  const double dt = o.interval_s;
+  const double from = std::floor((breaks.front() - o.preview_s) / dt);
+  const double to =
+      std::ceil((breaks.back() + choose_horizon(d, o.inversion.truncation_tolerance).after_s) / dt);
+  constexpr double kExactIndex = 9007199254740992.0;  // 2^53: every k * interval exact in double
+  if (!(std::abs(from) < kExactIndex && std::abs(to) < kExactIndex)) {
+    throw InputError(
+        fmt::format("preview inversion: the manoeuvre's times {} s to {} s are too far "
+                    "from t = 0 for windows every {} s",
+                    breaks.front(), breaks.back(), dt));
+  }
+  const double count = to - from + 1.0;
+  if (count > static_cast<double>(kMaxPreviewWindows)) {
+    const double span = (to - from) * dt;
+    // The shortest interval that does, rounded up to 3 digits.
+    const double needed = span / static_cast<double>(kMaxPreviewWindows - 2);
+    const double digit = std::pow(10.0, std::floor(std::log10(needed)) - 2.0);
+    throw ParameterError(
+        "recompute_interval_s",
+        fmt::format("{} s gives {:.0f} windows over the {:g} s from the first to the last, and the "
+                    "inversion computes at most {} windows: an interval of at least {:g} s",
+                    dt, count, span, kMaxPreviewWindows, std::ceil(needed / digit) * digit));
+  }
+  return {static_cast<long>(from), static_cast<long>(to)};
+}
 
 // The nodes of `s` up to the first at or after `until` (at least two): what the blend needs.
 BoundedSolution first_part(BoundedSolution s, double until) {
   std::size_t keep = 1;
   while (keep + 1 < s.grid.t.size() && s.grid.t[keep] < until) ++keep;
   const std::size_t n = keep + 1;
-  s.grid.t.resize(n);
   std::erase_if(s.grid.knot_index, [n](std::size_t i) { return i >= n; });
   s.grid.knot_index.push_back(n - 1);
-  for (std::vector<double>* v : {&s.theta, &s.theta_dot, &s.theta_ddot_left, &s.theta_ddot_right})
+  for (std::vector<double>* v :
+       {&s.grid.t, &s.theta, &s.theta_dot, &s.theta_ddot_left, &s.theta_ddot_right}) {
     v->resize(n);
+    v->shrink_to_fit();  // every window is kept for the run: only what the blend reads
+  }
+  s.grid.knot_index.shrink_to_fit();
+  s.history.clear();  // read once, for max_iterations
+  s.history.shrink_to_fit();
   return s;
 }
 
 }  // namespace
 
+std::size_t preview_window_count(const SaddleDynamics& d, const PreviewOptions& options) {
+  const WindowRange range = window_range(d, options);
+  return static_cast<std::size_t>(range.last - range.first + 1);
+}
+
 PreviewPitchReference::PreviewPitchReference(const SaddleDynamics& d, const PreviewOptions& options)
     : options_(options), trim_theta_(d.trim_theta()) {
-  check_preview_options(options_);
-  const std::vector<double> breaks = d.breakpoints();
-  if (breaks.empty()) return;  // no manoeuvre: trim throughout
-  const double dt = options_.interval_s;
-  // The last window that sees level flight only, and the first after which the stable mode has
-  // decayed below the truncation tolerance.
-  first_ = static_cast<long>(std::floor((breaks.front() - options_.preview_s) / dt));
-  const double after = choose_horizon(d, options_.inversion.truncation_tolerance).after_s;
-  const long last = static_cast<long>(std::ceil((breaks.back() + after) / dt));
-  windows_.reserve(static_cast<std::size_t>(last - first_ + 1));
-  for (long k = first_; k <= last; ++k) {
+  const WindowRange range = window_range(d, options_);
+  if (range.last < range.first) return;  // no manoeuvre: trim throughout
+  first_ = range.first;
+  windows_.reserve(static_cast<std::size_t>(range.last - range.first + 1));
+  for (long k = first_; k <= range.last; ++k) {
     const double t = start_s(k);
     double stable = 0.0;
     if (k > first_) {

@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <set>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -32,18 +33,27 @@ double thread_cpu_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-void check(const PreviewStudySettings& s) {
+// Every scenario named once (rows and summaries go by the name), and every case's windows within
+// the inversion's limit (preview_window_count), before any case runs.
+void check_scenarios(const PreviewStudySettings& s) {
   if (s.scenarios.empty()) throw InputError("preview study: no scenario");
-  if (s.previews < 2 || s.previews > 1000) {
-    throw InputError("preview study: between 2 and 1000 preview times");
-  }
-  if (!(s.preview_min_s > 0.0) || !(s.preview_max_s > s.preview_min_s) ||
-      !(s.preview_max_s <= 1e3)) {
-    throw InputError(
-        fmt::format("preview study: need 0 < {} < {} <= 1000 s", s.preview_min_s, s.preview_max_s));
-  }
-  if (!(s.interval_s > 0.0) || !(s.lead_s >= 0.0) || !std::isfinite(s.lead_s)) {
-    throw InputError("preview study: the interval must be positive and the lead not negative");
+  std::set<std::string> names;
+  for (const Scenario& scenario : s.scenarios) {
+    if (!names.insert(scenario.name).second) {
+      throw InputError(fmt::format("preview study: scenario '{}' is given twice", scenario.name));
+    }
+    const InternalDynamics dynamics(design_model(scenario), scenario.command,
+                                    design_airspeed_mps(scenario));
+    for (std::size_t i = 0; i < s.previews; ++i) {
+      const double tp = preview_time_s(s, i);
+      try {
+        preview_window_count(dynamics,
+                             {.preview_s = tp, .interval_s = std::min(s.interval_s, 0.5 * tp)});
+      } catch (const InputError& e) {
+        throw InputError(fmt::format("preview study: scenario '{}', Tp {:g} s: {}", scenario.name,
+                                     tp, e.what()));
+      }
+    }
   }
 }
 
@@ -172,8 +182,27 @@ double preview_time_s(const PreviewStudySettings& s, std::size_t i) {
                   f * (std::log(s.preview_max_s) - std::log(s.preview_min_s)));
 }
 
+void check_preview_times(const PreviewStudySettings& s) {
+  if (s.previews < 2 || s.previews > 1000) {
+    throw InputError("preview study: between 2 and 1000 preview times");
+  }
+  if (!(s.preview_min_s >= kMinPreviewS) || !(s.preview_max_s > s.preview_min_s) ||
+      !(s.preview_max_s <= kMaxPreviewS)) {
+    throw InputError(fmt::format("preview study: need {} <= {} < {} <= {} s", kMinPreviewS,
+                                 s.preview_min_s, s.preview_max_s, kMaxPreviewS));
+  }
+  if (!(s.interval_s >= kMinPreviewIntervalS) || !(s.interval_s <= 0.5 * kMaxPreviewS)) {
+    throw InputError(fmt::format("preview study: the recompute interval must be from {} s to {} s",
+                                 kMinPreviewIntervalS, 0.5 * kMaxPreviewS));
+  }
+  if (!(s.lead_s >= 0.0) || !std::isfinite(s.lead_s)) {
+    throw InputError("preview study: the lead must be finite and not negative");
+  }
+}
+
 PreviewStudy::PreviewStudy(PreviewStudySettings settings) : settings_(std::move(settings)) {
-  check(settings_);
+  check_preview_times(settings_);
+  check_scenarios(settings_);
 }
 
 json PreviewStudy::settings() const {

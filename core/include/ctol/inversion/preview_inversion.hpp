@@ -40,6 +40,17 @@ struct PreviewOptions {
   InversionOptions inversion{.compute_residual = false};  // of each window
 };
 
+// The ranges of the options. The shortest recompute interval, 1 ms, is a twentieth of the default
+// 0.02 s (which every study and scenario uses, min(0.02 s, Tp / 2) with Tp >= 0.05 s) and a tenth
+// of the inversion grid's 0.01 s step, the finest the windows resolve the command on; the
+// shortest preview holds two of them (interval <= Tp / 2).
+inline constexpr double kMinPreviewIntervalS = 1e-3;
+inline constexpr double kMinPreviewS = 2.0 * kMinPreviewIntervalS;
+inline constexpr double kMaxPreviewS = 1e3;
+// At most this many windows (under 1 KB each, kept for the run): the default interval holds
+// for a span of 2e4 s, past the longest run (1e4 s) and the longest preview (1e3 s) together.
+inline constexpr std::size_t kMaxPreviewWindows = 1'000'000;
+
 // theta*(t) from the windows W_k on [t_k, t_k + Tp], t_k = k * interval: on [t_k, t_k+1) the blend
 // (1 - s) W_k-1 + s W_k, s the quintic smoothstep of (t - t_k) / interval, so theta* is C2 between
 // the command's breakpoints and uses at t only the command up to t_k + Tp <= t + Tp. W_k starts
@@ -48,6 +59,8 @@ struct PreviewOptions {
 // ended and the stable mode has decayed by the truncation tolerance (choose_horizon), trim after.
 // All windows are computed in the constructor and only their first 2 intervals kept, so at() is
 // two quintic Hermite evaluations. Deterministic: a pure function of the dynamics and options.
+// The constructor refuses options out of range, and more windows than kMaxPreviewWindows, before
+// it computes any (preview_window_count).
 class PreviewPitchReference final : public PitchReference {
  public:
   PreviewPitchReference(const SaddleDynamics& dynamics, const PreviewOptions& options);
@@ -71,8 +84,14 @@ class PreviewPitchReference final : public PitchReference {
   int max_iterations_ = 0;
 };
 
-// {"preview_s", "interval_s"} checked: InputError unless 0 < interval <= preview / 2 and both
-// finite.
+// The options checked: ParameterError naming "preview_s" unless it is in [kMinPreviewS,
+// kMaxPreviewS], or "recompute_interval_s" unless it is in [kMinPreviewIntervalS, preview_s / 2].
 void check_preview_options(const PreviewOptions& options);
+
+// The windows a PreviewPitchReference of `dynamics` with `options` computes, from the sizes alone
+// (0 without a manoeuvre): the options checked as above, then ParameterError naming
+// "recompute_interval_s" (with the shortest interval that would do) when they are more than
+// kMaxPreviewWindows, InputError when the manoeuvre's times are not finite.
+std::size_t preview_window_count(const SaddleDynamics& dynamics, const PreviewOptions& options);
 
 }  // namespace ctol

@@ -27,6 +27,13 @@ struct PreviewStudySettings {
   double lead_s = 1.0;
 };
 
+// The preview times, the interval and the lead checked: InputError unless 2-1000 preview times,
+// kMinPreviewS <= preview_min_s < preview_max_s <= kMaxPreviewS, an interval from
+// kMinPreviewIntervalS to kMaxPreviewS / 2 (preview_inversion.hpp) and a finite lead >= 0. The
+// constructor checks them, then that every scenario is named once and that every case's windows
+// are within kMaxPreviewWindows.
+void check_preview_times(const PreviewStudySettings& settings);
+
 // The starts of every case, in this order: "paper" (the printed state at t = 0), "exact" (that
 // state with the pitch and pitch rate of the controller's theta* at t = 0), "early".
 const std::vector<std::string>& preview_starts();
