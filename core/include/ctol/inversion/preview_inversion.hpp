@@ -48,7 +48,7 @@ inline constexpr double kMinPreviewIntervalS = 1e-3;
 inline constexpr double kMinPreviewS = 2.0 * kMinPreviewIntervalS;
 inline constexpr double kMaxPreviewS = 1e3;
 // At most this many windows (under 1 KB each, kept for the run): the default interval holds
-// for a span of 2e4 s, past the longest run (1e4 s) and the longest preview (1e3 s) together.
+// for a span of 2e4 s, past the longest run duration (1e4 s) and the longest preview (1e3 s).
 inline constexpr std::size_t kMaxPreviewWindows = 1'000'000;
 
 // theta*(t) from the windows W_k on [t_k, t_k + Tp], t_k = k * interval: on [t_k, t_k+1) the blend
