@@ -117,8 +117,14 @@ Scenario load(const std::filesystem::path& file, const CommandLine& line) {
 void check_command_line(const CLI::App& app, CommandLine& line) {
   PreviewStudySettings s = settings_of(app, line);
   if (!(s.preview_min_s < s.preview_max_s)) {
-    throw CLI::ValidationError(fmt::format("--preview-min {} is not below --preview-max {}",
-                                           s.preview_min_s, s.preview_max_s));
+    // A value the command line did not give is --smoke's or the default.
+    const auto source = [&](const char* option) {
+      if (app.count(option) > 0) return "";
+      return line.options.smoke ? " (--smoke's)" : " (the default)";
+    };
+    throw CLI::ValidationError(fmt::format("--preview-min {}{} is not below --preview-max {}{}",
+                                           s.preview_min_s, source("--preview-min"),
+                                           s.preview_max_s, source("--preview-max")));
   }
   const std::vector<std::filesystem::path> files = files_of(app, line);
   std::set<std::string> names;  // a scenario's name is its file's: rows go by it

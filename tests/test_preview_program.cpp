@@ -67,10 +67,12 @@ TEST_CASE("preview program: ranges and combinations refused as a bad command lin
   const std::string fig6 = scenario_file("fig6.json");
   const std::vector<Case> cases = {
       {"--preview-min 5 --preview-max 1", "--preview-min 5 is not below --preview-max 1"},
-      {"--smoke --preview-min 5", "--preview-min 5 is not below --preview-max 1"},
+      {"--smoke --preview-min 5", "--preview-min 5 is not below --preview-max 1 (--smoke's)"},
+      {"--preview-max 0.01", "--preview-min 0.05 (the default) is not below --preview-max 0.01"},
       {"--smoke --interval 1e-30", "--interval: 1e-30 is out of range: must be from 0.001 to 100"},
       {"--smoke --interval 1e-6", "must be from 0.001 to 100"},
-      {"--smoke --preview-min 1e-3", "--preview-min: 1e-3 is out of range: must be from 0.002 to 1000"},
+      {"--smoke --preview-min 1e-3",
+       "--preview-min: 1e-3 is out of range: must be from 0.002 to 1000"},
       {"--smoke --scenario " + fig6 + " --scenario " + fig6, "--scenario: two files named 'fig6'"},
       {"--smoke --scenario " + fig6 + " --scenario " + (scratch / "other" / "fig6.json").string(),
        "two files named 'fig6'"},
