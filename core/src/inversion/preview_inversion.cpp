@@ -65,7 +65,7 @@ WindowRange window_range(const SaddleDynamics& d, const PreviewOptions& o) {
   const double from = std::floor((breaks.front() - o.preview_s) / dt);
   const double to =
       std::ceil((breaks.back() + choose_horizon(d, o.inversion.truncation_tolerance).after_s) / dt);
-  constexpr double kExactIndex = 9007199254740992.0;  // 2^53: every k * interval exact in double
+  constexpr double kExactIndex = 9007199254740992.0;  // 2^53: every index exact, as a double too
   if (!(std::abs(from) < kExactIndex && std::abs(to) < kExactIndex)) {
     throw InputError(
         fmt::format("preview inversion: the manoeuvre's times {} s to {} s are too far "
