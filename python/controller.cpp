@@ -4,6 +4,7 @@
 // any controller, and each call takes the GIL (the run itself releases it). A Python exception
 // in it ends the run as controller_error with the exception's message (ctol.TransformError as
 // transform_infeasible, as from any controller).
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -62,17 +63,77 @@ std::string one_line(const py::error_already_set& e) {
   return text;
 }
 
-// A Python exception as the C++ exception that gives its class to the run.
+// A Python exception as the C++ exception that gives its class to the run. An interrupt
+// (KeyboardInterrupt, SystemExit) raised in a run is kept for the caller to raise and ends the
+// run; raised outside one, it goes on as it is.
 [[noreturn]] void rethrow_in_cpp(const py::error_already_set& e, const char* where, double t) {
+  if (is_interrupt(e)) {
+    if (!keep_interrupt(e)) throw e;
+    throw PythonControllerError(
+        fmt::format("{} (in {} at t = {} s): the run stops", one_line(e), where, t));
+  }
   if (e.matches(error_class("TransformError"))) {
     throw TransformError(py::str(e.value()).cast<std::string>());
   }
   throw PythonControllerError(fmt::format("{} (in {} at t = {} s)", one_line(e), where, t));
 }
 
+// Once an interrupt is kept, a Python controller's calls end their runs at once.
+void check_no_interrupt(const char* where, double t) {
+  if (interrupt_pending()) {
+    throw PythonControllerError(
+        fmt::format("an interrupt is being raised (in {} at t = {} s): the run stops", where, t));
+  }
+}
+
+// What a returned value is, for a message: "ndarray of shape (2, 1)", "tuple of 3 items", "str".
+std::string described(py::handle value) {
+  const std::string type = py::str(py::type::handle_of(value).attr("__name__"));
+  if (py::hasattr(value, "shape")) {
+    return type + " of shape " + py::str(py::tuple(value.attr("shape"))).cast<std::string>();
+  }
+  if (py::isinstance<py::tuple>(value) || py::isinstance<py::list>(value)) {
+    return fmt::format("{} of {} items", type, py::len(value));
+  }
+  return type;
+}
+
+// One number of a control pair: a float, an int or a NumPy scalar (not an array of one).
+bool is_number(py::handle item) {
+  if (PyFloat_Check(item.ptr()) || PyLong_Check(item.ptr())) return true;
+  return PyNumber_Check(item.ptr()) && !PySequence_Check(item.ptr()) &&
+         (!py::hasattr(item, "ndim") || item.attr("ndim").cast<long>() == 0);
+}
+
+// (u_x, u_m) of what output() returned: exactly two numbers, else the run's error naming what
+// it was.
+Controls controls_of(const py::object& result, double t) {
+  const auto refuse = [&](const std::string& what) {
+    return PythonControllerError(
+        fmt::format("output(t, plant) must return (u_x, u_m), two numbers, or a "
+                    "ctol.ControllerOutput, not a {} (at t = {} s)",
+                    what, t));
+  };
+  const bool sequence = PySequence_Check(result.ptr()) && !PyUnicode_Check(result.ptr());
+  if (!sequence || PySequence_Size(result.ptr()) != 2) throw refuse(described(result));
+  double u[2];
+  for (Py_ssize_t i = 0; i < 2; ++i) {
+    const py::object item = py::reinterpret_steal<py::object>(PySequence_GetItem(result.ptr(), i));
+    if (!item) throw py::error_already_set();
+    if (!is_number(item)) {
+      const bool array = py::hasattr(result, "shape");  // its shape says it all
+      throw refuse(described(result) + (array ? "" : " holding a " + described(item)));
+    }
+    u[i] = PyFloat_AsDouble(item.ptr());
+    if (u[i] == -1.0 && PyErr_Occurred()) throw py::error_already_set();
+  }
+  return {u[0], u[1]};
+}
+
 class PythonControllerTrampoline final : public PythonController {
  public:
   ControllerOutput output(double t, const Measurement& plant) const override {
+    check_no_interrupt("output", t);
     const py::gil_scoped_acquire gil;
     const py::function method =
         py::get_override(static_cast<const PythonController*>(this), "output");
@@ -80,17 +141,14 @@ class PythonControllerTrampoline final : public PythonController {
     try {
       const py::object result = method(t, plant);
       if (py::isinstance<ControllerOutput>(result)) return result.cast<ControllerOutput>();
-      const auto u = result.cast<std::pair<double, double>>();
-      const Controls controls{u.first, u.second};
+      const Controls controls = controls_of(result, t);
       return {controls, demand_of(plant, controls)};
     } catch (const py::error_already_set& e) {
       rethrow_in_cpp(e, "output", t);
-    } catch (const py::cast_error&) {
-      throw PythonControllerError(fmt::format(
-          "output(t, plant) must return (u_x, u_m) or a ctol.ControllerOutput (at t = {} s)", t));
     }
   }
   void design(const DesignContext& context) override {
+    check_no_interrupt("design", 0.0);
     const py::gil_scoped_acquire gil;
     const py::function method =
         py::get_override(static_cast<const PythonController*>(this), "design");
@@ -105,7 +163,15 @@ class PythonControllerTrampoline final : public PythonController {
     const py::gil_scoped_acquire gil;
     const py::function method =
         py::get_override(static_cast<const PythonController*>(this), "name");
-    if (method) return method().cast<std::string>();
+    if (method) {
+      const py::object name = method();
+      if (!PyUnicode_Check(name.ptr())) {
+        throw py::type_error(
+            "controller: name() must return a str, not " +
+            py::str(py::type::handle_of(name).attr("__name__")).cast<std::string>());
+      }
+      return utf8_of(name, "controller: name()");
+    }
     return py::str(
                py::type::of(py::cast(static_cast<const PythonController*>(this))).attr("__name__"))
         .cast<std::string>();
@@ -148,6 +214,7 @@ std::unique_ptr<Controller> fly(py::object instance, const DesignContext& contex
 
 // A fresh instance from the factory for every run.
 std::unique_ptr<Controller> fly_new(const py::object& factory, const DesignContext& context) {
+  check_no_interrupt("the controller's factory", 0.0);
   const py::gil_scoped_acquire gil;
   py::object instance;
   try {
@@ -161,10 +228,29 @@ std::unique_ptr<Controller> fly_new(const py::object& factory, const DesignConte
   return fly(std::move(instance), context);
 }
 
+// A name the command line and the rows can carry: a letter, then letters, digits, '_' or '-'.
+bool is_plain_name(const std::string& name) {
+  const auto letter = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); };
+  const auto rest = [&](char c) {
+    return letter(c) || (c >= '0' && c <= '9') || c == '_' || c == '-';
+  };
+  return !name.empty() && letter(name[0]) && std::all_of(name.begin() + 1, name.end(), rest);
+}
+
 void register_controller(const std::string& name, py::object factory, const std::string& summary) {
+  if (!is_plain_name(name)) {
+    throw InputError("register_controller: name '" + name +
+                     "' must be a letter followed by letters, digits, '_' or '-'");
+  }
   if (!PyCallable_Check(factory.ptr()) || py::isinstance<PythonController>(factory)) {
     throw py::type_error(
         "register_controller needs a ctol.Controller subclass or a function returning one");
+  }
+  if (PyType_Check(factory.ptr()) &&
+      PyObject_IsSubclass(factory.ptr(), py::type::of<PythonController>().ptr()) != 1) {
+    throw py::type_error("register_controller: factory " +
+                         py::str(factory.attr("__name__")).cast<std::string>() +
+                         " is a class that is not a ctol.Controller subclass");
   }
   if (ControllerRegistry::instance().contains(name)) {
     throw InputError("controller '" + name + "' is registered already");
@@ -226,16 +312,22 @@ void bind_measurement(py::module_& m) {
 }  // namespace
 
 ControllerFactory controller_factory(py::object controller) {
-  if (py::isinstance<PythonController>(controller)) {
-    return [controller](const DesignContext& c) {
-      const py::gil_scoped_acquire gil;
-      return fly(controller, c);
-    };
-  }
-  if (!PyCallable_Check(controller.ptr())) {
+  if (!py::isinstance<PythonController>(controller) && !PyCallable_Check(controller.ptr())) {
     throw py::type_error("controller must be a ctol.Controller or a function returning one");
   }
-  return [controller](const DesignContext& c) { return fly_new(controller, c); };
+  // The core copies and drops the factory without the GIL: the object's reference is counted
+  // by a shared_ptr, and dropped with the GIL.
+  const std::shared_ptr<py::object> held(new py::object(std::move(controller)), [](py::object* o) {
+    const py::gil_scoped_acquire gil;
+    delete o;
+  });
+  if (py::isinstance<PythonController>(*held)) {
+    return [held](const DesignContext& c) {
+      const py::gil_scoped_acquire gil;
+      return fly(*held, c);
+    };
+  }
+  return [held](const DesignContext& c) { return fly_new(*held, c); };
 }
 
 std::string controller_name(py::handle controller) {

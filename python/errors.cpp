@@ -1,6 +1,8 @@
 // The core's exceptions as Python exceptions of the same names and hierarchy (ctol.Error is a
 // RuntimeError; ctol.ParameterError and ctol.ScenarioError are ctol.InputErrors), with the same
-// one-line message and the data they carry as attributes.
+// one-line message and the data they carry as attributes. Every other ctol::Error is a
+// ctol.Error (an InputError of another class a ctol.InputError), and an exception of the JSON
+// library that reaches the module (a value a reader could not take) a ctol.InputError.
 #include <exception>
 #include <map>
 #include <utility>
@@ -69,6 +71,8 @@ void translate(std::exception_ptr error) {
           {{"check", py::str(e.check())}, {"value", py::float_(e.value())}});
   } catch (const Error& e) {
     raise("Error", e.what());
+  } catch (const nlohmann::json::exception& e) {  // a JSON value the core's reader refused
+    raise("InputError", e.what());
   }
 }
 

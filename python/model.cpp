@@ -4,6 +4,7 @@
 #include <complex>
 #include <limits>
 
+#include <fmt/format.h>
 #include <Eigen/Core>
 
 #include "bindings.hpp"
@@ -113,6 +114,9 @@ py::array_t<double> transform(const ScaledModel& model, py::handle states, py::h
 
 // SI <-> scaled, row by row.
 py::array_t<double> convert_states(py::handle states, double g, bool to_si) {
+  if (!(std::isfinite(g) && g > 0.0)) {
+    throw InputError(fmt::format("g: {:g} m/s^2 must be a positive finite number", g));
+  }
   auto x = rows_of(states, 6, "state");
   py::array_t<double> out(std::vector<py::ssize_t>(x.shape(), x.shape() + x.ndim()));
   const py::ssize_t rows = x.ndim() == 2 ? x.shape(0) : 1;
@@ -180,10 +184,11 @@ void bind_model(py::module_& m) {
       "where no physical solution exists, or NaN there with nan_where_infeasible=True.");
   m.def(
       "state_to_si", [](py::handle s, double g) { return convert_states(s, g, true); },
-      py::arg("state"), py::arg("g"), "Scaled states (6,) or (n, 6) in SI (m, m/s, rad).");
+      py::arg("state"), py::arg("g"),
+      "Scaled states (6,) or (n, 6) in SI (m, m/s, rad); g > 0 in m/s^2.");
   m.def(
       "state_from_si", [](py::handle s, double g) { return convert_states(s, g, false); },
-      py::arg("state"), py::arg("g"), "SI states (6,) or (n, 6) scaled by g.");
+      py::arg("state"), py::arg("g"), "SI states (6,) or (n, 6) scaled by g (> 0, m/s^2).");
 }
 
 }  // namespace ctol::python

@@ -1,6 +1,8 @@
 // run(): one scenario flown by a registered method or a Python controller, through the
 // scoreboard's own cell (ctol::run_scenario), with the trajectory as NumPy arrays; scoreboard():
-// the rows of the fixed schema. Both release the GIL while the core runs.
+// the rows of the fixed schema. Both release the GIL while the core runs, on a thread of its own
+// while the calling one watches for Ctrl-C (run_interruptibly).
+#include <exception>
 #include <optional>
 
 #include "bindings.hpp"
@@ -61,40 +63,46 @@ RunResult result_of(ScenarioRun run, const Scenario& scenario) {
   return r;
 }
 
-RunResult run(py::handle scenario_value, const std::string& method, py::object parameters,
-              py::object controller) {
+RunResult run(py::handle scenario_value, const std::optional<std::string>& method,
+              py::object parameters, py::object controller) {
   const Scenario scenario = scenario_of(scenario_value);
   std::optional<ScenarioRun> flown;
   if (!controller.is_none()) {
+    if (method) throw InputError("run: method and controller given; fly one of them");
     if (!parameters.is_none()) {
       throw InputError("parameters are a registered method's; a Python controller has its own");
     }
     const ControllerFactory make = controller_factory(controller);
     const std::string name = controller_name(controller);
-    const py::gil_scoped_release release;
-    flown = run_scenario(scenario, RunController{name, make});
+    run_interruptibly([&] { flown = run_scenario(scenario, RunController{name, make}); });
   } else {
     const nlohmann::json p =
         parameters.is_none() ? nlohmann::json::object() : json_of(parameters, "parameters");
-    const py::gil_scoped_release release;
-    flown = run_scenario(scenario, method, p);
+    const std::string registered = method.value_or("feedforward_feedback");
+    run_interruptibly([&] { flown = run_scenario(scenario, registered, p); });
   }
   return result_of(std::move(*flown), scenario);
 }
 
+// A board stops, after the cells in flight, once an interrupt is kept.
+struct BoardInterrupted : std::exception {
+  const char* what() const noexcept override { return "the scoreboard was interrupted"; }
+};
+
 py::list scoreboard(const std::vector<std::string>& scenarios,
                     const std::vector<std::string>& methods, const std::filesystem::path& folder,
                     unsigned threads) {
-  ScoreboardOptions options{.scenario_folder = folder,
-                            .scenarios = scenarios,
-                            .methods = methods,
-                            .threads = threads,
-                            .progress = {}};
+  const unsigned long interrupts = interrupts_so_far();
+  ScoreboardOptions options{
+      .scenario_folder = folder,
+      .scenarios = scenarios,
+      .methods = methods,
+      .threads = threads,
+      .progress = [interrupts](std::size_t, std::size_t, const ScoreboardRow&) {
+        if (interrupts_so_far() != interrupts) throw BoardInterrupted();
+      }};
   Scoreboard board;
-  {
-    const py::gil_scoped_release release;
-    board = run_scoreboard(options);
-  }
+  run_interruptibly([&] { board = run_scoreboard(options); });
   py::list rows;
   for (const ScoreboardRow& row : board.rows) rows.append(to_python(to_json(row)));
   return rows;
@@ -133,12 +141,14 @@ void bind_runs(py::module_& m) {
         return "<ctol.Result " + r.run.row.scenario + " x " + r.run.row.method + ": " +
                to_string(r.run.row.verdict) + ">";
       });
-  m.def("run", &run, py::arg("scenario"), py::kw_only(), py::arg("method") = "feedforward_feedback",
+  m.def("run", &run, py::arg("scenario"), py::kw_only(), py::arg("method") = py::none(),
         py::arg("parameters") = py::none(), py::arg("controller") = py::none(),
         "Flies a scenario (a ctol.Scenario, a path or a dict) as a scoreboard cell does: the "
-        "registered `method` with `parameters`, or `controller` (a ctol.Controller, or a class or "
-        "function returning one). Raises for a bad scenario, method or parameter; the run's own "
-        "failure is its verdict.");
+        "registered `method` (default feedforward_feedback) with `parameters`, or `controller` (a "
+        "ctol.Controller, or a class or function returning one), not both. Raises for a bad "
+        "scenario, method or parameter; the run's own failure is its verdict. An interrupt "
+        "(Ctrl-C, or KeyboardInterrupt or SystemExit raised in the controller) ends the run and "
+        "is raised.");
   m.def("_scoreboard", &scoreboard, py::arg("scenarios"), py::arg("methods"), py::arg("folder"),
         py::arg("threads"));
 }

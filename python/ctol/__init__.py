@@ -41,10 +41,40 @@ def scenario_path(name):
     return SCENARIO_FOLDER / (name + ".json")
 
 
+def _names(value, what, every):
+    """The names of a scoreboard() argument: None for every one, else a list of distinct,
+    non-empty strs (InputError otherwise, as the command line refuses them)."""
+    if value is None:
+        return []
+    if isinstance(value, str):
+        raise InputError(f"scoreboard: {what} must be a list of names, not a str "
+                         f"({value!r}: give [{value!r}])")
+    try:
+        names = list(value)
+    except TypeError:
+        raise InputError(f"scoreboard: {what} must be a list of names, "
+                         f"not {type(value).__name__}") from None
+    if not names:
+        raise InputError(f"scoreboard: {what} is an empty list (None: {every})")
+    for i, name in enumerate(names):
+        if not isinstance(name, str):
+            raise InputError(f"scoreboard: {what}[{i}] must be a str, not {type(name).__name__}")
+        if not name:
+            raise InputError(f"scoreboard: {what}[{i}] is an empty name")
+        if name in names[:i]:
+            raise InputError(f"scoreboard: {what}: {name!r} is listed twice")
+    return names
+
+
 def scoreboard(scenarios=None, methods=None, *, scenario_folder=None, threads=0):
     """Flies every scenario (names in `scenario_folder`, default the suite's) with every method
     (registered names, default all, Python controllers registered by name included) and returns
     the rows of the scoreboard's fixed schema (docs/scoreboard.md), one dict each, scenario by
-    scenario and in each the methods in the registry's order."""
+    scenario and in each the methods in the registry's order. `scenarios` and `methods` are None
+    (every one) or lists of distinct names. An interrupt (Ctrl-C, or KeyboardInterrupt or
+    SystemExit raised in a Python controller) stops the board after the cells in flight and is
+    raised."""
+    chosen_scenarios = _names(scenarios, "scenarios", "every scenario of the folder")
+    chosen_methods = _names(methods, "methods", "every registered controller")
     folder = pathlib.Path(scenario_folder) if scenario_folder is not None else SCENARIO_FOLDER
-    return _core._scoreboard(list(scenarios or []), list(methods or []), str(folder), threads)
+    return _core._scoreboard(chosen_scenarios, chosen_methods, str(folder), threads)

@@ -1,0 +1,106 @@
+"""An interrupt ends a run or a board within about one cell and reaches the caller as the
+exception it is: a KeyboardInterrupt or SystemExit raised in a Python controller, and Ctrl-C
+(SIGINT) sent to a process whose board flies C++ methods or a Python controller."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+import ctol
+from conftest import short_scenario
+
+
+class RaisesAt(ctol.Controller):
+    exception = KeyboardInterrupt
+
+    def output(self, t, plant):
+        if t > 0.2:
+            raise self.exception()
+        return 0.1, 0.0
+
+
+class ExitsAt(RaisesAt):
+    @staticmethod
+    def exception():
+        return SystemExit(3)
+
+
+@pytest.fixture(scope="module")
+def short(fig6_dict):
+    return ctol.scenario_from_dict(short_scenario(fig6_dict, 1.0), file="fig6_short")
+
+
+def test_keyboard_interrupt_in_a_controller_reaches_the_caller(short):
+    with pytest.raises(KeyboardInterrupt):
+        ctol.run(short, controller=RaisesAt())
+    with pytest.raises(SystemExit) as error:
+        ctol.run(short, controller=ExitsAt())
+    assert error.value.code == 3
+    # The module goes on working after it.
+    assert ctol.run(short, method="feedback_only").verdict in ("pass", "fail")
+
+
+def test_system_exit_in_a_registered_controller_ends_the_board(tmp_path, fig6_dict):
+    import json
+
+    ctol.register_controller("python_exits_at", ExitsAt)
+    for name in ("a", "b", "c"):
+        (tmp_path / f"{name}.json").write_text(json.dumps(short_scenario(fig6_dict, 1.0)))
+    for threads in (1, 2):
+        with pytest.raises(SystemExit) as error:
+            ctol.scoreboard(methods=["feedback_only", "python_exits_at"],
+                            scenario_folder=tmp_path, threads=threads)
+        assert error.value.code == 3
+    rows = ctol.scoreboard(methods=["feedback_only"], scenario_folder=tmp_path)
+    assert len(rows) == 3
+
+
+CHILD = """
+    import sys, time
+    import ctol
+
+    class Slow(ctol.Controller):
+        def output(self, t, plant):
+            time.sleep(0.0005)
+            return 0.1, 0.0
+
+    methods = None  # every C++ method
+    if sys.argv[1] == "python_slow":
+        ctol.register_controller("python_slow", Slow)
+        methods = ["python_slow"]
+    print("started", flush=True)
+    start = time.monotonic()
+    try:
+        for _ in range(20):
+            ctol.scoreboard(None, methods, threads=int(sys.argv[2]))
+    except KeyboardInterrupt:
+        print("KeyboardInterrupt", flush=True)
+    else:
+        print("finished", flush=True)
+"""
+
+
+@pytest.mark.parametrize("methods", ["cpp", "python_slow"])
+@pytest.mark.parametrize("threads", [1, 2])
+def test_ctrl_c_stops_a_board_within_about_a_cell(methods, threads):
+    child = subprocess.Popen([sys.executable, "-c", textwrap.dedent(CHILD), methods, str(threads)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             env=os.environ)
+    try:
+        assert child.stdout.readline() == "started\n"
+        time.sleep(1.0)
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=60)
+        took = time.monotonic() - sent
+    finally:
+        child.kill()
+        child.wait()
+    assert out == "KeyboardInterrupt\n", err[-2000:]
+    assert child.returncode == 0
+    assert took < 8.0, f"{took:.1f} s after the signal"
