@@ -85,7 +85,8 @@ void run_interruptibly(const std::function<void()>& work) {
     Running() { ++interrupts().running; }
     ~Running() { --interrupts().running; }
   };
-  const unsigned long before = interrupts().count;
+  // A call that begins while an interrupt is pending stops with it.
+  const unsigned long before = interrupts().count - (interrupts().pending ? 1 : 0);
   std::exception_ptr failure;
   {
     const Running running;
