@@ -3,7 +3,8 @@
 // Python object is a pybind11 trampoline of a ctol::StaticController: the simulation calls it as
 // any controller, and each call takes the GIL (the run itself releases it). A Python exception
 // in it ends the run as controller_error with the exception's message (ctol.TransformError as
-// transform_infeasible, as from any controller).
+// transform_infeasible, as from any controller); KeyboardInterrupt and SystemExit are
+// interrupts (interrupt.cpp), raised by the call that started the run.
 #include <algorithm>
 #include <cmath>
 #include <limits>
