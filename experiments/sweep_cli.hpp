@@ -174,11 +174,15 @@ inline int run_sweep_program(
     const std::function<std::unique_ptr<SweepStudy>()>& make_study,
     const std::function<void(const SweepStudy&, const SweepRows&)>& report) {
   bool quiet = false;  // MPI ranks other than 0 leave the talking to rank 0
+#ifdef CTOL_HAVE_MPI
+  // Outlives the handlers below: MPI_Finalize waits for every rank, so the error line is out
+  // before any rank exits (mpirun ends the whole job when one rank exits with an error).
+  std::optional<MpiSession> session;
+#endif
   try {
     SweepOptions options = sweep_options_of(sweep);
     SweepRows rows;
 #ifdef CTOL_HAVE_MPI
-    std::optional<MpiSession> session;
     if (sweep.mpi) {
       session.emplace(argc, argv);
       quiet = session->rank() != 0;

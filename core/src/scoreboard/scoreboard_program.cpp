@@ -240,12 +240,14 @@ void commit_and_report(const CommandLine& line, const ScoreboardStudy& study, co
 int run_board(int argc, char** argv, const CommandLine& line,
               const ScoreboardRanksFactory& start_ranks) {
   bool quiet = false;  // MPI ranks other than 0 leave the talking to rank 0
+  // Outlives the handler below: ending MPI waits for every rank, so the error line is out before
+  // any rank exits (mpirun ends the whole job when one rank exits with an error).
+  std::unique_ptr<ScoreboardRanks> ranks;
   try {
     SweepOptions options;
     options.threads = line.threads;
     options.shard = line.shard;
     options.pin_threads = line.pin;
-    std::unique_ptr<ScoreboardRanks> ranks;
     if (line.mpi) {
       ranks = start_ranks(argc, argv);
       quiet = ranks->rank() != 0;
