@@ -48,13 +48,16 @@ void add_options(CLI::App& app, Fig2Options& o) {
   experiments::add_slips_option(app, o.slips);
 }
 
-// The scenario with what the command line changes in it.
+// The scenario with what the command line changes in it; --smoke flies 2 s of it, and the
+// scenario recorded with the results is the one flown.
 Scenario fig2_scenario(const CLI::App& app, const Fig2Options& o) {
   experiments::ScenarioOverrides overrides;
   overrides.aircraft_file = o.common.aircraft_file;
   if (app.count("--integrator") > 0) overrides.integrator = o.integrator;
   if (app.count("--rtol") > 0) overrides.relative_tolerance = o.rtol;
-  return experiments::load_scenario(o.scenario, overrides);
+  Scenario scenario = experiments::load_scenario(o.scenario, overrides);
+  if (o.common.smoke) scenario.duration_s = 2.0;
+  return scenario;
 }
 
 // The run of the other gain set: its metrics, or the error that stopped it (a divergence of the
@@ -161,7 +164,6 @@ void run_fig2(const CLI::App& app, const Fig2Options& o) {
   const std::shared_ptr<const Command> command = scenario.command;
   const Plant plant = flown_plant(scenario);  // the paper's: the design aircraft, ideal actuators
   SimulationOptions simulation = simulation_options(scenario);
-  if (o.common.smoke) simulation.duration_s = 2.0;
 
   const FeedbackGains printed = printed_gains_feedback_only();
   FeedbackGains lqr = printed;

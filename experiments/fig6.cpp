@@ -52,7 +52,8 @@ void add_options(CLI::App& app, Fig6Options& o) {
 }
 
 // The scenario with what the command line changes in it. Fig 6 runs from both the paper's and
-// the exact start, so the scenario must start at one of them.
+// the exact start, so the scenario must start at one of them. --smoke flies 2 s of it, and the
+// scenario recorded with the results is the one flown.
 Scenario fig6_scenario(const CLI::App& app, const Fig6Options& o) {
   experiments::ScenarioOverrides overrides;
   overrides.aircraft_file = o.common.aircraft_file;
@@ -67,6 +68,7 @@ Scenario fig6_scenario(const CLI::App& app, const Fig6Options& o) {
                         "fig6 runs from the paper's and from the exact start: must be \"paper\" "
                         "or \"exact_start\"");
   }
+  if (o.common.smoke) scenario.duration_s = 2.0;
   return scenario;
 }
 
@@ -162,7 +164,6 @@ void run_fig6(const CLI::App& app, const Fig6Options& o) {
   experiments::check_inversion_health(inversion, inversion.history.back().residual_41);
   const auto feedforward = std::make_shared<const BoundedPitchReference>(std::move(inversion));
   SimulationOptions simulation = simulation_options(scenario);
-  if (o.common.smoke) simulation.duration_s = 2.0;
 
   const State paper_start = paper_initial_state(speed, model.g);
   const State exact_start = exact_initial_state(paper_start, *feedforward);

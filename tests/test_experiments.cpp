@@ -380,6 +380,18 @@ TEST_CASE("experiments: a failed run over an earlier run leaves the earlier set 
   CHECK(staging_folders_beside(out) == 0);
 }
 
+TEST_CASE("experiments: a smoke run records the scenario it flew, 2 s", "[experiments]") {
+  const TemporaryFolder scratch;
+  for (const std::string program : {"fig2", "fig6"}) {
+    INFO(program);
+    const fs::path out = scratch / program;
+    REQUIRE(run(scratch, program, "--smoke --out " + out.string()).exit_code == 0);
+    const nlohmann::json metrics = nlohmann::json::parse(read_text(out / "metrics.json"));
+    CHECK(metrics["duration_s"] == 2.0);
+    CHECK(metrics["scenario"]["duration_s"] == 2.0);
+  }
+}
+
 TEST_CASE("experiments: --out is refused when it holds files no run wrote", "[experiments]") {
   const TemporaryFolder scratch;
   const fs::path out = scratch / "notes";

@@ -531,6 +531,20 @@ TEST_CASE("reliability: merge --smoke commits its folder whole and refuses a use
   CHECK(staging_folders_beside(folder / "m") == 0);
 }
 
+TEST_CASE("reliability: merge names a shard folder given twice as a repeat", "[reliability]") {
+  const TemporaryFolder folder;
+  const std::string f = folder.path().string();
+  REQUIRE(run(folder, fmt::format("{} --smoke --out {}/m", program("merge"), f)).exit_code == 0);
+  const Run twice = run(
+      folder, fmt::format("{} --out {}/out {}/m/shard0 {}/m/shard0", program("merge"), f, f, f));
+  CHECK(twice.exit_code == 1);
+  CHECK(lines_of(twice.err) == 1);
+  CHECK_THAT(twice.err, Contains(fmt::format("merge: '{0}/m/shard0' is shard 0/2, as is "
+                                             "'{0}/m/shard0': a shard given twice",
+                                             f)));
+  CHECK(!std::filesystem::exists(folder / "out"));
+}
+
 // ---- robustness: no level trim is a result ------------------------------------------------------
 
 TEST_CASE("reliability: a perturbed aircraft with no level trim is a case of class no_trim",

@@ -396,8 +396,22 @@ TEST_CASE("sweep: shards merged give the unsharded files byte for byte", "[sweep
   }
   CHECK_THROWS_WITH(merge_sweep_folders({shards[0], shards[1]}, folder / "bad", factory),
                     Catch::Contains("2 of 3 shards"));
-  CHECK_THROWS_WITH(merge_sweep_folders({shards[0], shards[0], shards[1]}, folder / "bad", factory),
-                    Catch::Contains("does not fit"));
+  // A shard given twice is named as a repeat, before the count of shards is looked at.
+  CHECK_THROWS_WITH(
+      merge_sweep_folders({shards[0], shards[0], shards[1]}, folder / "bad", factory),
+      Catch::Contains(fmt::format("'{}' is shard 0/3, as is '{}': a shard given twice",
+                                  shards[0].string(), shards[0].string())));
+  std::filesystem::copy(shards[1], folder / "copy1", std::filesystem::copy_options::recursive);
+  CHECK_THROWS_WITH(
+      merge_sweep_folders({shards[1], shards[0], folder / "copy1"}, folder / "bad", factory),
+      Catch::Contains(fmt::format("'{}' is shard 1/3, as is '{}': a shard given twice",
+                                  (folder / "copy1").string(), shards[1].string())));
+  // A shard of another split of the same study does not fit.
+  SweepOptions halves;
+  halves.shard = Shard{0, 2};
+  write_sweep_results(study, halves.shard, run_sweep(study, halves).rows, folder / "half0");
+  CHECK_THROWS_WITH(merge_sweep_folders({shards[0], folder / "half0"}, folder / "bad", factory),
+                    Catch::Contains("is shard 0/2, which does not fit shards of 3"));
   CHECK(!std::filesystem::exists(folder / "bad"));
 }
 

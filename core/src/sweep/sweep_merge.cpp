@@ -1,7 +1,6 @@
 #include "ctol/sweep/sweep_merge.hpp"
 
 #include <map>
-#include <set>
 #include <string>
 
 #include <fmt/format.h>
@@ -84,12 +83,12 @@ namespace {
 
 // What the shard folders read so far hold.
 struct MergedShards {
-  std::unique_ptr<SweepStudy> study;       // of the first folder
-  std::string fingerprint;                 // of the first folder
-  std::size_t count = 0;                   // shards in the study
-  std::set<std::size_t> seen;              // shard indexes read
-  std::vector<std::string> lines;          // their rows
-  std::map<std::size_t, json> provenance;  // by shard index
+  std::unique_ptr<SweepStudy> study;                  // of the first folder
+  std::string fingerprint;                            // of the first folder
+  std::size_t count = 0;                              // shards in the study
+  std::map<std::size_t, std::filesystem::path> seen;  // shard indexes read, and their folders
+  std::vector<std::string> lines;                     // their rows
+  std::map<std::size_t, json> provenance;             // by shard index
 };
 
 // Reads one shard folder into `merged`, checked against the folders before it (`first` names
@@ -120,10 +119,16 @@ void add_shard_folder(MergedShards& merged, const std::filesystem::path& folder,
   }
   const Shard shard = shard_of(sweep, study, folder);
   if (merged.seen.empty()) merged.count = shard.count;
-  if (shard.count != merged.count || !merged.seen.insert(shard.index).second) {
+  const auto earlier = merged.seen.find(shard.index);
+  if (shard.count == merged.count && earlier != merged.seen.end()) {
+    throw InputError(fmt::format("merge: '{}' is shard {}, as is '{}': a shard given twice",
+                                 folder.string(), to_string(shard), earlier->second.string()));
+  }
+  if (shard.count != merged.count) {
     throw InputError(fmt::format("merge: '{}' is shard {}, which does not fit shards of {}",
                                  folder.string(), to_string(shard), merged.count));
   }
+  merged.seen.emplace(shard.index, folder);
   if (unsigned_field(sweep, "cases", folder) != study.case_count()) {
     throw InputError(fmt::format("merge: '{}': metrics.json sweep.cases is not the study's {}",
                                  folder.string(), study.case_count()));
