@@ -235,6 +235,9 @@ add_test(NAME product_words.finds_a_line
 add_test(NAME core_layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check-layers.py)
 add_test(NAME core_layers.finds_an_include
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_layers_finds_an_include.sh)
+# `make test` ends a failing run with each failing test's output and keeps CTest's logs.
+add_test(NAME make_test.prints_failures
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/make_test_prints_failures.sh ${CMAKE_COMMAND})
 # docs/architecture.md names every layer and, in its row, every file of the layer's folders.
 add_test(NAME docs_architecture COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_architecture_page.py)
 # The docs' generated tables hold what their programs write, timing columns apart: the four

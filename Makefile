@@ -29,8 +29,12 @@ configure: deps
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
 
+# A failing run ends with the output of each failing test again, and keeps CTest's logs under
+# $(BUILD)/Testing/failed-<time>/ (tests/print_failed_tests.sh).
+FAILED_TESTS = { status=$$?; $(CURDIR)/tests/print_failed_tests.sh $(abspath $(1)); exit $$status; }
+
 test: build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) || $(call FAILED_TESTS,$(BUILD))
 
 # The same tests under AddressSanitizer and UndefinedBehaviorSanitizer, in a build of their own.
 test-sanitize: deps
@@ -38,7 +42,7 @@ test-sanitize: deps
 	      -DCTOL_BUILD_BENCHMARKS=OFF
 	cmake --build $(SANITIZE) -j $(JOBS)
 	cd $(SANITIZE) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	      ctest --output-on-failure -j $(JOBS)
+	      ctest --output-on-failure -j $(JOBS) || $(call FAILED_TESTS,$(SANITIZE))
 
 # ---- experiments: data first, then the gnuplot script -----------------------------------------
 model: build
