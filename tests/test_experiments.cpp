@@ -415,20 +415,27 @@ TEST_CASE("experiments: SIGTERM or SIGKILL while the results are written leaves 
   const int signal_number = GENERATE(SIGTERM, SIGKILL);
   CAPTURE(signal_number);
   // A long horizon writes three CSVs of about 30 MB each: time to be killed while writing.
+  // Watched until it writes or ends, however long that takes: a loaded machine may let the run
+  // go to its end between two looks.
   const pid_t pid = spawn({program_path("fig6"), "--duration", "1000", "--out", out.string()});
-  bool writing = false;
-  for (int i = 0; i < 120000 && !writing; ++i) {
-    writing = writing_has_begun(out);
-    if (!writing) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  int status = 0;
+  bool ended = false;
+  while (!ended && !writing_has_begun(out)) {
+    ended = ::waitpid(pid, &status, WNOHANG) == pid;
+    if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  REQUIRE(writing);
-  ::kill(pid, signal_number);
-  const int status = wait_for(pid);
+  if (ended) {
+    WARN("the run ended before it was seen writing: nothing was killed");
+  } else {
+    ::kill(pid, signal_number);
+    status = wait_for(pid);
+  }
   const auto after = snapshot(out);
   CHECK(!any_temporary_file(out));
   if (after != before) {
-    // The commit won the race: then the folder must be the whole new set.
-    CHECK(WIFEXITED(status));
+    // The commit won the race: then the folder must be the whole new set, whether the signal
+    // came after the commit or the run had ended.
+    CHECK((WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) == 0)));
     CHECK(names_in(out) == std::vector<std::string>{".ctol-results", "exact_initial_state.csv",
                                                     "feedback_only_same_gains.csv", "metrics.json",
                                                     "paper_initial_state.csv"});

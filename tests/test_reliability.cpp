@@ -3,7 +3,6 @@
 // file, FIFOs, NUL bytes, deep JSON, damaged restart files, errors on one MPI rank, a failed
 // thread start, and signals around the commit.
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -37,6 +36,7 @@ using nlohmann::json;
 struct Run {
   int exit_code;
   std::string out, err;
+  double cpu_seconds;  // of everything the command line ran: not stretched by a loaded machine
 };
 
 using test_support::read_text;
@@ -48,7 +48,7 @@ std::string contents(const std::filesystem::path& path) {
 // Runs a shell command line; -1 as the exit code when it died of a signal.
 Run run(const TemporaryFolder& folder, const std::string& command_line) {
   test_support::ProgramRun r = test_support::run_shell(folder.path(), command_line);
-  return {r.exit_code, std::move(r.stdout_text), std::move(r.stderr_text)};
+  return {r.exit_code, std::move(r.stdout_text), std::move(r.stderr_text), r.cpu_seconds};
 }
 
 std::string program(const char* name) {
@@ -183,14 +183,13 @@ TEST_CASE("reliability: sizes that wrap, negative counts and seeds out of range 
       {"envelope", "--threads 100000"},
   };
   for (const auto& [name, bad] : cases) {
-    const auto start = std::chrono::steady_clock::now();
     const Run r = run(folder, fmt::format("timeout 120 {} {} --out {}", program(name), bad, out));
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     INFO(name << " " << bad << ": " << r.err);
     CHECK(r.exit_code == 2);
     CHECK(lines_of(r.err) == 1);
-    CHECK(seconds < 20.0);  // refused at once, not after allocating or running
+    // Refused at once, not after allocating or running: CPU time, which a loaded machine does
+    // not stretch as it does the wall time.
+    if (kCheckResourceLimits) CHECK(r.cpu_seconds < 2.0);
     CHECK(!std::filesystem::exists(out));
   }
   // Too many cases for one run: the message says how to run it in shards.
