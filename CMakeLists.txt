@@ -238,6 +238,8 @@ add_test(NAME core_layers.finds_an_include
 # `make test` ends a failing run with each failing test's output and keeps CTest's logs.
 add_test(NAME make_test.prints_failures
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/make_test_prints_failures.sh ${CMAKE_COMMAND})
+# The tests read no wall clock (docs/development.md, When a test fails).
+add_test(NAME tests.no_wall_time COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_no_wall_time.sh)
 # docs/architecture.md names every layer and, in its row, every file of the layer's folders.
 add_test(NAME docs_architecture COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_architecture_page.py)
 # The docs' generated tables hold what their programs write, timing columns apart: the four
