@@ -13,6 +13,7 @@
 
 #include "bindings.hpp"
 #include "ctol/controllers/controller_registry.hpp"
+#include "ctol/foundation/input_text.hpp"
 #include "ctol/model/actuators.hpp"
 #include "ctol/model/dynamics.hpp"
 
@@ -229,19 +230,9 @@ std::unique_ptr<Controller> fly_new(const py::object& factory, const DesignConte
   return fly(std::move(instance), context);
 }
 
-// A name the command line and the rows can carry: a letter, then letters, digits, '_' or '-'.
-bool is_plain_name(const std::string& name) {
-  const auto letter = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); };
-  const auto rest = [&](char c) {
-    return letter(c) || (c >= '0' && c <= '9') || c == '_' || c == '-';
-  };
-  return !name.empty() && letter(name[0]) && std::all_of(name.begin() + 1, name.end(), rest);
-}
-
 void register_controller(const std::string& name, py::object factory, const std::string& summary) {
-  if (!is_plain_name(name)) {
-    throw InputError("register_controller: name '" + name +
-                     "' must be a letter followed by letters, digits, '_' or '-'");
+  if (const std::string problem = registered_name_problem(name); !problem.empty()) {
+    throw InputError("register_controller: " + problem);
   }
   if (!PyCallable_Check(factory.ptr()) || py::isinstance<PythonController>(factory)) {
     throw py::type_error(
@@ -254,7 +245,7 @@ void register_controller(const std::string& name, py::object factory, const std:
                          " is a class that is not a ctol.Controller subclass");
   }
   if (ControllerRegistry::instance().contains(name)) {
-    throw InputError("controller '" + name + "' is registered already");
+    throw InputError("controller " + quoted_excerpt(name) + " is registered already");
   }
   // The registry lives until the process ends, after the interpreter: its factory keeps the
   // Python object by a reference that is never dropped.

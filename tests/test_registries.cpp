@@ -151,3 +151,29 @@ TEST_CASE("integrators by name: each method with the figures' tolerances", "[reg
                     Catch::StartsWith("i.relative_tolerance: 0.1 is out of range"));
   CHECK_THROWS_WITH(integrator_options("rk4", {}), Catch::Contains("unknown integrator 'rk4'"));
 }
+
+// A registered name stands in comma-separated lists, table cells and file names: one rule for
+// every registry, which the registration of a name outside it (at static initialisation, or from
+// Python) refuses.
+TEST_CASE("registries: every name keeps the rule of registered names", "[registries]") {
+  for (const char* kept : {"noe", "feedback_only", "cvode_bdf", "a", "A-9_b"}) {
+    INFO(kept);
+    CHECK(registered_name_problem(kept).empty());
+  }
+  for (const char* refused : {"", "a|b", "a,b", "1a", "_a", "-a", "a b", "a.b", "a\nb", "\xff"}) {
+    INFO(refused);
+    CHECK_FALSE(registered_name_problem(refused).empty());
+  }
+  CHECK(registered_name_problem(std::string(64, 'a')).empty());
+  CHECK_FALSE(registered_name_problem(std::string(65, 'a')).empty());
+  CHECK(registered_name_problem("a|b") ==
+        "name 'a|b' is not a registered name (1 to 64 characters: a letter, then letters, "
+        "digits, '_' or '-')");
+  std::vector<std::string> names = ControllerRegistry::instance().names();
+  for (const std::string& n : CommandRegistry::instance().names()) names.push_back(n);
+  for (const std::string& n : IntegratorRegistry::instance().names()) names.push_back(n);
+  for (const std::string& name : names) {
+    INFO(name);
+    CHECK(registered_name_problem(name).empty());
+  }
+}

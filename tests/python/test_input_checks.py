@@ -168,11 +168,15 @@ def test_scoreboard_checks_its_name_lists(scenarios, methods, text):
     assert str(error.value) == text
 
 
+NAME_RULE = "is not a registered name (1 to 64 characters: a letter, then letters, digits, '_' or '-')"
+
+
 @pytest.mark.parametrize("name, factory, error, text", [
-    ("", Trim, ctol.InputError, "register_controller: name '' must be a letter followed by "
-                                "letters, digits, '_' or '-'"),
-    ("a,b", Trim, ctol.InputError, "register_controller: name 'a,b' must be a letter followed by "
-                                   "letters, digits, '_' or '-'"),
+    ("", Trim, ctol.InputError, "register_controller: name '' " + NAME_RULE),
+    ("a,b", Trim, ctol.InputError, "register_controller: name 'a,b' " + NAME_RULE),
+    ("a|b", Trim, ctol.InputError, "register_controller: name 'a|b' " + NAME_RULE),
+    ("a" * 65, Trim, ctol.InputError, "register_controller: name '" + "a" * 38 + "..." + "a" * 19
+                                      + "' (65 bytes) " + NAME_RULE),
     ("python_dict", dict, TypeError, "register_controller: factory dict is a class that is not a "
                                      "ctol.Controller subclass"),
     ("python_instance", Trim(), TypeError, "register_controller needs a ctol.Controller subclass "

@@ -29,6 +29,11 @@ void keep_registered_sources();
 std::string join_names(const std::vector<std::string>& names);
 }  // namespace detail
 
+// The rule every registered name keeps, so that it can stand in a comma-separated list of the
+// command line, a table cell or a file name: 1 to 64 characters, a letter first, then letters,
+// digits, '_' or '-'. Empty when `name` keeps it; otherwise what is wrong, quoting the name.
+std::string registered_name_problem(std::string_view name);
+
 // Entry: a struct with `std::string name`, `std::string summary`, `ParameterList parameters` and
 // `int rank` (the listing order: lower first, then by name). `kind` names it in messages
 // ("controller", "command", "integrator").
@@ -40,9 +45,14 @@ class Registry {
     return registry;
   }
 
-  // Called during static initialisation: a name registered twice is a defect of the build, found
-  // before main runs.
+  // Called during static initialisation: a name registered twice, or one outside the rule of
+  // registered_name_problem, is a defect of the build, found before main runs (a registration at
+  // run time, as from Python, checks both first).
   bool add(Entry entry) {
+    if (const std::string problem = registered_name_problem(entry.name); !problem.empty()) {
+      std::fprintf(stderr, "ctol: %s %s\n", Entry::kind, problem.c_str());
+      std::abort();
+    }
     for (const Entry& e : entries_) {
       if (e.name == entry.name) {
         std::fprintf(stderr, "ctol: %s '%s' registered twice\n", Entry::kind, e.name.c_str());
