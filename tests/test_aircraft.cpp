@@ -297,3 +297,20 @@ TEST_CASE("aircraft: the reader refuses what the JSON DOM would forgive", "[airc
       CHECK(static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC < 0.5);
   }
 }
+
+TEST_CASE("aircraft: a long or unprintable name is quoted short and escaped in a field's error",
+          "[aircraft]") {
+  AircraftData aircraft = dc8_default();
+  aircraft.name = std::string(100000, 'x') + "\n\x01";
+  aircraft.CL_delta_e.value = 1e-300;
+  try {
+    validate(aircraft);
+    FAIL("validate accepted CL_delta_e = 1e-300");
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    CHECK(message.size() < 300);
+    CHECK(message.find('\n') == std::string::npos);
+    CHECK(message.find("(100002 bytes)") != std::string::npos);
+    CHECK(message.find("field 'CL_delta_e'") != std::string::npos);
+  }
+}

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include "aircraft_fields.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/input_text.hpp"
 #include "ctol/model/trim.hpp"
 
 namespace ctol {
@@ -17,21 +18,22 @@ void validate_actuators(const AircraftData& aircraft) {
   for (const ActuatorField& field : kActuatorFields) {
     const double value = (a.*field.member).value;
     if (!std::isfinite(value) || value < field.low || value > field.high) {
-      throw InputError(fmt::format("aircraft '{}': field 'actuators.{}' = {:g} is out of range: {}",
-                                   aircraft.name, field.key, value, describe_range(field, false)));
+      throw InputError(fmt::format("aircraft {}: field 'actuators.{}' = {:g} is out of range: {}",
+                                   quoted_excerpt(aircraft.name), field.key, value,
+                                   describe_range(field, false)));
     }
   }
   if (!(a.thrust_to_weight_min.value < a.thrust_to_weight_max.value)) {
-    throw InputError(
-        fmt::format("aircraft '{}': field 'actuators.thrust_to_weight_min' = {:g} must be below "
-                    "'actuators.thrust_to_weight_max' = {:g}",
-                    aircraft.name, a.thrust_to_weight_min.value, a.thrust_to_weight_max.value));
+    throw InputError(fmt::format(
+        "aircraft {}: field 'actuators.thrust_to_weight_min' = {:g} must be below "
+        "'actuators.thrust_to_weight_max' = {:g}",
+        quoted_excerpt(aircraft.name), a.thrust_to_weight_min.value, a.thrust_to_weight_max.value));
   }
   if (a.elevator_rate_max_degps.value > 0.0 && !(a.elevator_time_constant_s.value > 0.0)) {
     throw InputError(
-        fmt::format("aircraft '{}': field 'actuators.elevator_rate_max_degps' needs "
+        fmt::format("aircraft {}: field 'actuators.elevator_rate_max_degps' needs "
                     "'actuators.elevator_time_constant_s' > 0 (a rate limit acts on the servo)",
-                    aircraft.name));
+                    quoted_excerpt(aircraft.name)));
   }
 }
 
@@ -42,12 +44,13 @@ void validate(const AircraftData& aircraft) {
   for (const Field& field : kFields) {
     const double value = (aircraft.*field.member).value;
     if (!std::isfinite(value)) {
-      throw InputError(fmt::format("aircraft '{}': field '{}' is not finite ({})", aircraft.name,
-                                   field.key, value));
+      throw InputError(fmt::format("aircraft {}: field '{}' is not finite ({})",
+                                   quoted_excerpt(aircraft.name), field.key, value));
     }
     if (!in_range(value, field)) {
-      throw InputError(fmt::format("aircraft '{}': field '{}' = {:g} is out of range: {}",
-                                   aircraft.name, field.key, value, describe_range(field)));
+      throw InputError(fmt::format("aircraft {}: field '{}' = {:g} is out of range: {}",
+                                   quoted_excerpt(aircraft.name), field.key, value,
+                                   describe_range(field)));
     }
   }
 }
@@ -66,10 +69,10 @@ EliminatedAerodynamics eliminate_elevator(const AircraftData& a) {
   const double denominator =
       a.Cm_delta_e.value - cbar * a.CL_delta_e.value * a.Cm_alphadot.value * rho * S / (4.0 * m);
   if (denominator == 0.0) {
-    throw InputError(fmt::format(
-        "aircraft '{}': Cm_delta_e - cbar CL_delta_e Cm_alphadot rho S / 4m is zero: the "
-        "elevator cannot be eliminated",
-        a.name));
+    throw InputError(
+        fmt::format("aircraft {}: Cm_delta_e - cbar CL_delta_e Cm_alphadot rho S / 4m is zero: the "
+                    "elevator cannot be eliminated",
+                    quoted_excerpt(a.name)));
   }
   e.eps0 = a.CL_delta_e.value / (cbar * denominator);
   e.K1 = e.eps0 * cbar * cbar * a.Cm_alphadot.value * rho * S / (4.0 * m);
@@ -85,8 +88,8 @@ ScaledModel scale(const AircraftData& a) {
   if (!(e.CL0_tilde > 0.0)) {
     // c = CL_alpha~ / CL0~ in eq (9) needs a positive trimmed zero-alpha lift.
     throw InputError(fmt::format(
-        "aircraft '{}': (1 + K1) CL0 - eps0 cbar Cm0 = {} must be > 0 (fields 'CL0', 'Cm0')",
-        a.name, e.CL0_tilde));
+        "aircraft {}: (1 + K1) CL0 - eps0 cbar Cm0 = {} must be > 0 (fields 'CL0', 'Cm0')",
+        quoted_excerpt(a.name), e.CL0_tilde));
   }
   const double rho = a.air_density_kgpm3.value;
   const double S = a.wing_area_m2.value;
@@ -106,18 +109,18 @@ ScaledModel scale(const AircraftData& a) {
   // Derived constants the model must be able to work with, whatever the fields.
   if (!(std::abs(s.eps) >= 1e-3 && std::abs(s.eps) <= 10.0)) {
     throw InputError(fmt::format(
-        "aircraft '{}': eps = {:g} s^2 (from fields 'CL_delta_e', 'Cm_delta_e', 'Cm_alphadot', "
+        "aircraft {}: eps = {:g} s^2 (from fields 'CL_delta_e', 'Cm_delta_e', 'Cm_alphadot', "
         "'pitch_inertia_kgm2', 'mass_kg', 'mean_chord_m') must have a magnitude from 0.001 to 10: "
         "below, the transform (13) multiplies every error by 1/|eps| > 1000; above, a pitch "
         "acceleration of 1/s^2 costs more than 10 g of lift",
-        a.name, s.eps));
+        quoted_excerpt(a.name), s.eps));
   }
   if (!(s.c > 0.0 && s.c <= 1e4)) {
     throw InputError(fmt::format(
-        "aircraft '{}': c = CL_alpha~ / CL0~ = {:g} 1/rad (from fields 'CL_alpha', 'CL0', "
+        "aircraft {}: c = CL_alpha~ / CL0~ = {:g} 1/rad (from fields 'CL_alpha', 'CL0', "
         "'Cm_alpha', 'Cm0') must be from 0 to 1e4: the lift must grow with alpha, and CL0~ must "
         "not vanish against CL_alpha~",
-        a.name, s.c));
+        quoted_excerpt(a.name), s.c));
   }
   return s;
 }
@@ -130,15 +133,15 @@ void check_level_trims(const AircraftData& a) {
       trim = trim_level_flight(model, speed);
     } catch (const Error& e) {
       throw InputError(fmt::format(
-          "aircraft '{}': no level trim at {} m/s (lift, drag and mass fields 'CL0', 'CL_alpha', "
+          "aircraft {}: no level trim at {} m/s (lift, drag and mass fields 'CL0', 'CL_alpha', "
           "'CD0', 'induced_drag_factor', 'mass_kg', 'wing_area_m2'): {}",
-          a.name, speed, e.what()));
+          quoted_excerpt(a.name), speed, e.what()));
     }
     if (!(trim.controls.u_x > 0.0 && trim.controls.u_x < 1.0)) {
       throw InputError(fmt::format(
-          "aircraft '{}': level trim at {} m/s needs thrust/weight u_x = {:g} (drag fields 'CD0', "
+          "aircraft {}: level trim at {} m/s needs thrust/weight u_x = {:g} (drag fields 'CD0', "
           "'induced_drag_factor'): it must be between 0 and 1",
-          a.name, speed, trim.controls.u_x));
+          quoted_excerpt(a.name), speed, trim.controls.u_x));
     }
   }
 }
