@@ -177,3 +177,16 @@ TEST_CASE("registries: every name keeps the rule of registered names", "[registr
     CHECK(registered_name_problem(name).empty());
   }
 }
+
+TEST_CASE("registries: an unknown name is quoted short and escaped", "[registries]") {
+  const std::string name = std::string(100000, 'x') + "\n";
+  try {
+    (void)ControllerRegistry::instance().find(name);
+    FAIL("an unknown controller was found");
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    CHECK(message.find("(100001 bytes)") != std::string::npos);
+    CHECK(message.find('\n') == std::string::npos);
+    CHECK(message.size() < 400);
+  }
+}

@@ -274,3 +274,11 @@ TEST_CASE("scoreboard refuses a scenario folder whose *.json entries are no scen
   write_two_second_scenario(scenarios / "tab\there.json");
   refused("is not a scenario name");
 }
+
+TEST_CASE("a long or unprintable scenario name is quoted short and escaped", "[scoreboard]") {
+  CHECK(scenario_name_problem("fig6").empty());
+  const std::string problem = scenario_name_problem(std::string(100000, 'a') + "|\x01");
+  CHECK_THAT(problem, Contains("(100002 bytes) is not a scenario name"));
+  CHECK_THAT(problem, Contains("\\x01"));
+  CHECK(problem.size() < 300);
+}

@@ -14,6 +14,7 @@
 #include "ctol/analysis/flight_quantities.hpp"
 #include "ctol/controllers/feedforward_reference.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/input_text.hpp"
 #include "ctol/foundation/parameters.hpp"
 #include "ctol/reference/terrain_command.hpp"
 #include "ctol/results/results_io.hpp"
@@ -170,7 +171,7 @@ std::vector<std::filesystem::path> chosen_files(const std::filesystem::path& fol
                      [&](const std::filesystem::path& f) { return f.stem() == name; })) {
       std::vector<std::string> names;
       for (const auto& f : all) names.push_back(f.stem().string());
-      throw InputError(fmt::format("unknown scenario '{}' in '{}' (known: {})", name,
+      throw InputError(fmt::format("unknown scenario {} in '{}' (known: {})", quoted_excerpt(name),
                                    folder.string(), detail::join_names(names)));
     }
   }
@@ -234,9 +235,9 @@ std::string scenario_name_problem(std::string_view name) {
   if (name.empty() || name.size() > 200 || name.front() == '-' || name.front() == '.' ||
       !std::all_of(name.begin(), name.end(), allowed)) {
     return fmt::format(
-        "'{}' is not a scenario name (1 to 200 letters, digits, '_', '-' and '.', the first not "
+        "{} is not a scenario name (1 to 200 letters, digits, '_', '-' and '.', the first not "
         "'-' or '.')",
-        name);
+        quoted_excerpt(name));
   }
   return {};
 }

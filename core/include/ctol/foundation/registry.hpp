@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "ctol/foundation/errors.hpp"
+#include "ctol/foundation/input_text.hpp"
 #include "ctol/foundation/parameters.hpp"
 
 namespace ctol {
@@ -69,8 +70,8 @@ class Registry {
     for (const Entry& e : entries_) {
       if (e.name == name) return e;
     }
-    throw InputError(std::string("unknown ") + Entry::kind + " '" + std::string(name) +
-                     "' (known: " + detail::join_names(names()) + ")");
+    throw InputError(std::string("unknown ") + Entry::kind + " " + quoted_excerpt(name) +
+                     " (known: " + detail::join_names(names()) + ")");
   }
 
   bool contains(std::string_view name) const {
