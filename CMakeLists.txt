@@ -24,6 +24,7 @@ find_package(SUNDIALS 6 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)  # the scoreboard program's command line (scoreboard_main)
+find_package(NLopt 2 REQUIRED CONFIG)  # the falsifiers' derivative-free optimisers
 
 # Warnings and sanitizers for the suite's own targets only, never passed on to a consumer.
 add_library(ctol_warnings INTERFACE)
@@ -66,7 +67,7 @@ target_include_directories(ctol_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SO
 # The public headers use Eigen and nlohmann/json_fwd.hpp; fmt and SUNDIALS stay in the sources.
 target_link_libraries(ctol_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt CLI11::CLI11 $<BUILD_INTERFACE:ctol_warnings>
+  PRIVATE fmt::fmt CLI11::CLI11 NLopt::nlopt $<BUILD_INTERFACE:ctol_warnings>
           SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
@@ -377,6 +378,7 @@ if(MPI_CXX_FOUND)
   target_link_libraries(robustness PRIVATE ctol_sweep_mpi)
   target_link_libraries(turbulence PRIVATE ctol_sweep_mpi)
   target_link_libraries(scoreboard PRIVATE ctol_sweep_mpi)
+  target_link_libraries(falsify PRIVATE ctol_sweep_mpi)
   target_compile_definitions(ctol_test_objects PRIVATE CTOL_HAVE_MPI
                                                        CTOL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()

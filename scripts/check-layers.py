@@ -13,7 +13,8 @@ import sys
 
 # Lowest first: a layer may include its own headers and those of the layers before it.
 LAYERS = ["foundation", "results", "linalg", "model", "reference", "control", "inversion",
-          "controllers", "simulation", "analysis", "scenario", "sweep", "studies", "scoreboard"]
+          "controllers", "simulation", "analysis", "scenario", "sweep", "studies", "falsification",
+          "scoreboard"]
 UMBRELLA = "ctol.hpp"
 NOT_IN_UMBRELLA = {"sweep/sweep_mpi.hpp"}  # needs MPI; built for the suite, not installed
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]ctol/([A-Za-z0-9_]+)/[A-Za-z0-9_]+\.hpp[>"]', re.M)

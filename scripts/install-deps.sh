@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   cmake g++ make ninja-build pkg-config
   libeigen3-dev libsundials-dev libfmt-dev catch2 libbenchmark-dev
-  nlohmann-json3-dev libcli11-dev gnuplot-nox libopenmpi-dev openmpi-bin
+  nlohmann-json3-dev libcli11-dev libnlopt-cxx-dev gnuplot-nox libopenmpi-dev openmpi-bin
 )
 
 "$(dirname "$0")/apt-install.sh" install-deps "${packages[@]}"

@@ -21,7 +21,7 @@ void check_actuators(const Actuators& actuators) {
 }  // namespace
 
 Plant::Plant(const AircraftData& aircraft, Actuators actuators,
-             std::shared_ptr<const GustField> gusts)
+             std::shared_ptr<const WindField> gusts)
     : model_(scale(aircraft)),
       actuators_(actuators),
       aircraft_(aircraft),
@@ -34,7 +34,7 @@ Plant::Plant(const AircraftData& aircraft, Actuators actuators,
   check_actuators(actuators_);
 }
 
-Plant::Plant(const ScaledModel& model, Actuators actuators, std::shared_ptr<const GustField> gusts)
+Plant::Plant(const ScaledModel& model, Actuators actuators, std::shared_ptr<const WindField> gusts)
     : model_(model), actuators_(actuators), gusts_(std::move(gusts)) {
   if (model.slips.any()) {
     // The aircraft flies eqs (6)-(10) as derived; the printed slips are the controller's.

@@ -268,7 +268,7 @@ GustVelocity GustField::sum_at(double t) const {
   return {sum_of(u_, t), sum_of(w_, t)};
 }
 
-CsvTable gust_table(const GustField& gusts, const std::vector<double>& times_s) {
+CsvTable gust_table(const WindField& gusts, const std::vector<double>& times_s) {
   CsvTable table({"t_s", "u_g_mps", "w_g_mps"});
   for (const double t : times_s) {
     const GustVelocity g = gusts.at(t);

@@ -397,6 +397,7 @@ json to_json(const Scenario& s) {
       {"integrator", {{"name", s.integrator}, {"parameters", *s.integrator_parameters}}},
       {"spec", *s.spec}};
   if (s.actuators.limits) out["actuators"]["limits"] = to_json(*s.actuators.limits);
+  if (s.wind_signal) out["wind_signal"] = "given in code";
   if (s.disturbance.intensity != TurbulenceIntensity::none) {
     out["disturbance"] = to_json(s.disturbance);
   }
@@ -426,7 +427,14 @@ Plant flown_plant(const Scenario& s) {
   return Plant(s.flown_aircraft, s.actuators, gust_field(s));
 }
 
-std::shared_ptr<const GustField> gust_field(const Scenario& s) {
+std::shared_ptr<const WindField> gust_field(const Scenario& s) {
+  if (s.wind_signal) {
+    if (s.disturbance.intensity != TurbulenceIntensity::none) {
+      throw InputError(
+          fmt::format("scenario {}: a wind signal and turbulence at once", quoted_excerpt(s.name)));
+    }
+    return s.wind_signal;
+  }
   if (s.disturbance.intensity == TurbulenceIntensity::none) return nullptr;
   GustFieldOptions options;
   options.tabulated_s = s.duration_s + 1.0;  // the integrator may step past the end

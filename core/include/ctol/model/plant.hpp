@@ -20,18 +20,18 @@ class Plant {
   // Limits not given in `actuators` are the aircraft file's "actuators" section, if it has one.
   // `gusts`: the turbulence it flies in (null: still air).
   explicit Plant(const AircraftData& aircraft, Actuators actuators = {},
-                 std::shared_ptr<const GustField> gusts = nullptr);
+                 std::shared_ptr<const WindField> gusts = nullptr);
   // From a scaled model alone (e.g. an eps = 0 approximation): no elevator angle is known, so
   // only ideal actuators are possible (InputError for `limited`). A model with printed
   // equation slips (model.slips) is refused with InputError: the plant is always eqs (6)-(10).
   explicit Plant(const ScaledModel& model, Actuators actuators = {},
-                 std::shared_ptr<const GustField> gusts = nullptr);
+                 std::shared_ptr<const WindField> gusts = nullptr);
 
   const ScaledModel& model() const { return model_; }
   const Actuators& actuators() const { return actuators_; }
   const std::optional<AircraftData>& aircraft() const { return aircraft_; }
   bool knows_elevator() const { return elevator_.has_value(); }
-  const std::shared_ptr<const GustField>& gusts() const { return gusts_; }
+  const std::shared_ptr<const WindField>& gusts() const { return gusts_; }
 
   // In turbulence the forces act on the velocity relative to the air: the state (inertial,
   // for the kinematics) with the flight path (airspeed, flight-path angle, angle of attack) of
@@ -76,7 +76,7 @@ class Plant {
   Actuators actuators_;
   std::optional<AircraftData> aircraft_;
   std::optional<ElevatorMap> elevator_;
-  std::shared_ptr<const GustField> gusts_;
+  std::shared_ptr<const WindField> gusts_;
 };
 
 }  // namespace ctol

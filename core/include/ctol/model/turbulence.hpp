@@ -86,6 +86,14 @@ struct GustVelocity {
   double w_mps = 0.0;
 };
 
+// The wind a plant flies in, as a function of time: Dryden turbulence (GustField below) or a
+// signal given by its values (wind_signal.hpp). Read from several threads at once.
+class WindField {
+ public:
+  virtual ~WindField() = default;
+  virtual GustVelocity at(double t) const = 0;
+};
+
 // A realisation: u_g(t) = sum_k a_k cos(omega_k t + phi_k), likewise w_g, with independent
 // draws. Each component stands for one bin of the spectrum: a_k^2 / 2 is the bin's variance
 // (the exact integral of Phi over it), omega_k is drawn from Phi restricted to the bin (so the
@@ -93,7 +101,7 @@ struct GustVelocity {
 // is uniform. A sum of sinusoids is infinitely differentiable in t, so a variable-step integrator
 // of any order sees a smooth forcing, and costs no state; random frequencies never repeat.
 // Draws from SplitMix64 seeded by the seed alone: the same seed gives the same gusts everywhere.
-class GustField {
+class GustField : public WindField {
  public:
   struct Component {
     double amplitude_mps = 0.0;
@@ -104,7 +112,7 @@ class GustField {
   // out of range.
   GustField(const Disturbance& disturbance, double airspeed_mps, GustFieldOptions options = {});
 
-  GustVelocity at(double t) const;
+  GustVelocity at(double t) const override;
   // The sums themselves, whatever the options.
   GustVelocity sum_at(double t) const;
 
@@ -133,6 +141,6 @@ class GustField {
 };
 
 // The gusts at the given times: columns t_s, u_g_mps, w_g_mps (gusts.csv beside a trajectory).
-CsvTable gust_table(const GustField& gusts, const std::vector<double>& times_s);
+CsvTable gust_table(const WindField& gusts, const std::vector<double>& times_s);
 
 }  // namespace ctol

@@ -70,6 +70,9 @@ struct Scenario {
   std::shared_ptr<const nlohmann::json> spec;
   // The optional "disturbance": turbulence the flown aircraft meets (intensity none: still air).
   Disturbance disturbance;
+  // A wind given in code instead (a falsifier's input signal, wind_signal.hpp); none in a file.
+  // A scenario has one or the other: gust_field refuses both.
+  std::shared_ptr<const WindField> wind_signal;
 };
 
 // A scenario made in code, for a program or study that varies what a file would fix: `aircraft`
@@ -105,9 +108,9 @@ double start_airspeed_mps(const Scenario& scenario);
 // The design aircraft scaled, with the scenario's design slips.
 ScaledModel design_model(const Scenario& scenario);
 Plant flown_plant(const Scenario& scenario);
-// The scenario's gusts (null in still air): Dryden turbulence at the design airspeed, the same
-// realisation flown_plant flies in.
-std::shared_ptr<const GustField> gust_field(const Scenario& scenario);
+// The scenario's wind (null in still air): its wind_signal, or Dryden turbulence at the design
+// airspeed, the same realisation flown_plant flies in. InputError when it has both.
+std::shared_ptr<const WindField> gust_field(const Scenario& scenario);
 // The duration and the integrator of the scenario, the other options their defaults.
 SimulationOptions simulation_options(const Scenario& scenario);
 

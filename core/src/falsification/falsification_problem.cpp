@@ -1,0 +1,1 @@
+#include "ctol/falsification/falsification_problem.hpp"
