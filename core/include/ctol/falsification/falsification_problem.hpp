@@ -19,6 +19,19 @@
 
 namespace ctol {
 
+// A problem file refused: the file, the JSON path and the reason are data.
+class FalsificationProblemError : public InputError {
+ public:
+  FalsificationProblemError(const std::string& file, const std::string& path,
+                            const std::string& reason);
+  const std::string& file() const { return file_; }
+  const std::string& path() const { return path_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string file_, path_, reason_;
+};
+
 // What a parameter of the input space changes.
 enum class InputKind {
   scenario_number,    // a number of the scenario document at a dotted path ("command.parameters.height_m")
@@ -29,12 +42,12 @@ enum class InputKind {
 };
 
 struct InputParameter {
-  std::string name;  // unique in the problem
+  std::string name{};  // unique in the problem
   InputKind kind = InputKind::scenario_number;
   // scenario_number: the dotted path; initial_offset: the state component (x_m, x_dot_mps, z_m,
   // z_dot_mps, theta_rad, theta_dot_radps); coefficient_error: the coefficient's name
   // (perturbed_coefficient_names()); gusts: empty.
-  std::string target;
+  std::string target{};
   std::size_t point = 0;  // gusts: the control point, 0 .. points - 1
   double min = 0.0;
   double max = 0.0;
@@ -57,17 +70,23 @@ struct FalsificationProblem {
   double robustness_tolerance = 1e-6;
   // Points per input of the brute-force grid evaluated beside the falsifiers (empty: none).
   std::vector<std::size_t> grid;
-  // The file as read (for the results, and to rebuild the problem from them).
+  // The file as read, and the base scenario's document before "set" (for the results, and to
+  // rebuild the problem from them).
   std::shared_ptr<const nlohmann::json> document;
+  std::shared_ptr<const nlohmann::json> base_scenario_document;
 };
 
-// Reads and checks a problem file: InputError "falsification problem 'F': inputs[2].min: ..."
+// Reads and checks a problem file: FalsificationProblemError ("falsification problem 'F':
+// inputs[2].min: ...")
 // for anything refused. The base scenario is read and checked with it, with every parameter at
 // its lower and at its upper bound.
 FalsificationProblem read_falsification_problem(const std::filesystem::path& file);
 // The same from a parsed document; `file` names it in errors and gives the folder of its paths.
-FalsificationProblem falsification_problem_from_json(const nlohmann::json& document,
-                                                     const std::filesystem::path& file);
+// `scenario_document`: the base scenario's own document instead of its file (a problem rebuilt
+// from the results that recorded both); null: read from the file the problem names.
+FalsificationProblem falsification_problem_from_json(
+    const nlohmann::json& document, const std::filesystem::path& file,
+    const nlohmann::json* scenario_document = nullptr);
 // Every *.json of `folder`, by name.
 std::vector<FalsificationProblem> read_falsification_problems(const std::filesystem::path& folder);
 
@@ -87,6 +106,10 @@ bool command_is_fixed(const FalsificationProblem& problem);
 // left out; a finished run with none left has robustness +infinity.
 double requirement_robustness(const FalsificationProblem& problem,
                               const SpecificationEvaluation& evaluation);
+
+// The limits a specification sets, by their paths (LimitMargin::limit), in the order of its
+// margins.
+std::vector<std::string> limit_paths(const Specification& specification);
 
 nlohmann::json to_json(const InputParameter& parameter);
 const char* to_string(InputKind kind);
