@@ -213,6 +213,30 @@ TEST_CASE("Every falsifier stops at the first negative robustness", "[falsificat
   }
 }
 
+TEST_CASE("Every falsifier searches on where the robustness is NaN", "[falsification]") {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto nan_then_positive = [&](const std::vector<double>& x) {
+    return x[0] < 0.5 ? nan : 1.0 + x[0];
+  };
+  const auto nan_then_negative = [&](const std::vector<double>& x) {
+    return x[0] < 0.3 ? nan : 0.8 - x[0];
+  };
+  for (const std::string& name : registered_falsifiers()) {
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      INFO("falsifier " << name << ", seed " << seed);
+      const auto spent = run(name, seed, nan_then_positive, 150, 2);
+      CHECK(spent.size() == 150);
+      CHECK(std::none_of(spent.begin(), spent.end(), [](const FalsificationSample& s) {
+        return std::isnan(s.robustness) || s.robustness < 0.0;
+      }));
+      CHECK(std::any_of(spent.begin(), spent.end(),
+                        [](const FalsificationSample& s) { return std::isinf(s.robustness); }));
+      const auto found = run(name, seed, nan_then_negative, 150, 2);
+      CHECK(found.back().robustness < 0.0);
+    }
+  }
+}
+
 TEST_CASE("What the robustness throws reaches the caller of every falsifier", "[falsification]") {
   for (const std::string& name : registered_falsifiers()) {
     INFO("falsifier " << name);

@@ -101,7 +101,7 @@ const FalsificationSample& SearchSession::best() const {
 void run_falsifier(const std::string& name, SearchSession& session, std::uint64_t seed) {
   const FalsifierType& entry = FalsifierRegistry::instance().find(name);
   const nlohmann::json parameters =
-      checked_parameters(nlohmann::json::object(), entry.parameters, "falsifier " + name);
+      checked_parameters(nlohmann::json::object(), entry.parameters, name + ".parameters");
   entry.search(session, parameters, seed);
   // Every falsifier spends its budget unless it falsifies: a report compares them so.
   if (!session.done()) {

@@ -35,8 +35,9 @@ CTOL_REGISTER(FalsifierRegistry,
                                .minimum_excluded = true},
                               {.name = "xtol_rel",
                                .default_value = 1e-4,
-                               .description = "a start has converged when its trust region is "
-                                              "this fraction of initial_step",
+                               .description = "a start has converged, and the next begins, "
+                                              "when its trust region has shrunk to this "
+                                              "fraction of initial_step",
                                .minimum = 0.0,
                                .maximum = 1.0,
                                .minimum_excluded = true}},

@@ -16,8 +16,8 @@ namespace ctol::detail {
 namespace {
 
 // What NLopt sees for a robustness that is not finite (+infinity: a NaN or an unbounded margin).
-// BOBYQA builds quadratic models from differences and squares of the values it sees: this is the
-// largest magnitude whose square is still finite.
+// BOBYQA builds quadratic models from differences and squares of the values it sees, which are
+// NaN for an infinite value: this is the largest magnitude whose square is still finite.
 const double kNonFiniteStandIn = std::sqrt(std::numeric_limits<double>::max());
 
 std::string algorithm_name(nlopt_algorithm algorithm) {
