@@ -30,6 +30,14 @@ std::string result_name(nlopt_result result) {
   return name != nullptr ? std::string("NLOPT_") + name : fmt::format("code {}", int(result));
 }
 
+// `call` on `opt` returned the failure `result`: NLopt's own message, when it gives one, follows.
+Error nlopt_failure(nlopt_opt opt, const char* call, nlopt_result result) {
+  const char* message = nlopt_get_errmsg(opt);
+  const bool has_message = message != nullptr && *message != '\0';
+  return Error(fmt::format("{}: {} returned {}{}", algorithm_name(nlopt_get_algorithm(opt)), call,
+                           result_name(result), has_message ? fmt::format(" ({})", message) : ""));
+}
+
 // One nlopt_opt, destroyed with its holder.
 class NloptHolder {
  public:
@@ -93,10 +101,7 @@ nlopt_result run_start(SearchSession& session, nlopt_algorithm algorithm, std::v
   const nlopt_result result = nlopt_optimize(opt, start.data(), &minimum);
   if (context.error) std::rethrow_exception(context.error);
   if (result < 0 && result != NLOPT_FORCED_STOP && result != NLOPT_ROUNDOFF_LIMITED) {
-    const char* message = nlopt_get_errmsg(opt);
-    throw Error(fmt::format("{}: nlopt_optimize returned {}{}", algorithm_name(algorithm),
-                            result_name(result),
-                            message != nullptr ? fmt::format(" ({})", message) : ""));
+    throw nlopt_failure(opt, "nlopt_optimize", result);
   }
   return result;
 }
@@ -104,11 +109,7 @@ nlopt_result run_start(SearchSession& session, nlopt_algorithm algorithm, std::v
 }  // namespace
 
 void check_nlopt_setting(nlopt_result result, nlopt_opt opt, const char* call) {
-  if (result == NLOPT_SUCCESS) return;
-  const char* message = nlopt_get_errmsg(opt);
-  throw Error(fmt::format("{}: {} returned {}{}", algorithm_name(nlopt_get_algorithm(opt)), call,
-                          result_name(result),
-                          message != nullptr ? fmt::format(" ({})", message) : ""));
+  if (result != NLOPT_SUCCESS) throw nlopt_failure(opt, call, result);
 }
 
 void nlopt_search(SearchSession& session, nlopt_algorithm algorithm, std::uint64_t seed,
