@@ -33,6 +33,7 @@ struct CommandLine {
   std::size_t budget = 300;
   std::filesystem::path verify;
   bool list_falsifiers = false;
+  bool smoke = false;
   experiments::SweepCommandLine sweep;
 };
 
@@ -50,14 +51,18 @@ void add_options(CLI::App& app, CommandLine& line) {
                  "these registered falsifiers (comma-separated; default: every one)");
   experiments::add_count_option(app, "--repetitions", line.repetitions,
                                 "repetitions (seeds) of each falsifier", 1, 1000);
-  experiments::add_count_option(app, "--first-seed", line.first_seed, "seed of the first repetition",
-                                0, std::numeric_limits<std::uint32_t>::max());
-  experiments::add_count_option(app, "--budget", line.budget,
-                                "simulations a repetition may spend", 1, 100000);
+  experiments::add_count_option(app, "--first-seed", line.first_seed,
+                                "seed of the first repetition", 0,
+                                std::numeric_limits<std::uint32_t>::max());
+  experiments::add_count_option(app, "--budget", line.budget, "simulations a repetition may spend",
+                                1, 100000);
   app.add_option("--verify", line.verify,
                  "re-fly every row of a results.csv (its campaign from the metrics.json beside "
                  "it), report each disagreement (exit 1 when any); writes nothing. Takes "
                  "--threads alone");
+  app.add_flag("--smoke", line.smoke,
+               "a short campaign, to check that the program runs: 2 repetitions of 3 simulations, "
+               "the paper's controller, no grid (the options given still apply)");
   app.add_flag("--list-falsifiers", line.list_falsifiers,
                "print every registered falsifier with its parameters, and exit");
   experiments::add_sweep_options(app, line.sweep);
@@ -83,7 +88,7 @@ std::vector<std::filesystem::path> problem_files(const CommandLine& line) {
   return files;
 }
 
-CampaignSettings settings_of(const CommandLine& line) {
+CampaignSettings settings_of(const CLI::App& app, const CommandLine& line) {
   CampaignSettings s;
   s.problem_files = problem_files(line);
   s.controllers = line.controllers.empty() ? default_campaign_controllers()
@@ -93,6 +98,12 @@ CampaignSettings settings_of(const CommandLine& line) {
   s.repetitions = line.repetitions;
   s.first_seed = line.first_seed;
   s.budget = line.budget;
+  if (line.smoke) {
+    if (app.count("--controllers") == 0) s.controllers = {"feedforward_feedback"};
+    if (app.count("--repetitions") == 0) s.repetitions = 2;
+    if (app.count("--budget") == 0) s.budget = 3;
+    s.grids = false;
+  }
   return s;
 }
 
@@ -113,7 +124,8 @@ void print_summary(const json& summary) {
 
 int run_verify(const CommandLine& line) {
   try {
-    const FalsificationVerification v = verify_falsification_results(line.verify, line.sweep.threads);
+    const FalsificationVerification v =
+        verify_falsification_results(line.verify, line.sweep.threads);
     for (const RowDisagreement& d : v.disagreements) {
       fmt::print("falsify: {}: line {}: {}: {}\n", line.verify.string(), d.line, d.field,
                  experiments::one_line(d.reason));
@@ -142,20 +154,20 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (!line.verify.empty()) {
-    for (const char* other : {"--out", "--problem-folder", "--problems", "--controllers",
-                              "--falsifiers", "--repetitions", "--first-seed", "--budget",
-                              "--shard", "--mpi", "--pin"}) {
+    for (const char* other :
+         {"--out", "--problem-folder", "--problems", "--controllers", "--falsifiers",
+          "--repetitions", "--first-seed", "--budget", "--shard", "--mpi", "--pin", "--smoke"}) {
       if (app.count(other) > 0) {
-        experiments::print_error("falsify", fmt::format("--verify takes --threads alone, not {}", other));
+        experiments::print_error("falsify",
+                                 fmt::format("--verify takes --threads alone, not {}", other));
         return experiments::kBadCommandLine;
       }
     }
     return run_verify(line);
   }
   CampaignSettings settings;
-  if (const auto code = experiments::check_sweep_command_line("falsify", [&] {
-        settings = settings_of(line);
-      })) {
+  if (const auto code = experiments::check_sweep_command_line(
+          "falsify", [&] { settings = settings_of(app, line); })) {
     return *code;
   }
   return experiments::run_sweep_program(

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "ctol/falsification/falsification_campaign.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/foundation/exit_codes.hpp"
 #include "ctol/results/provenance.hpp"
@@ -37,8 +38,10 @@ std::unique_ptr<SweepStudy> make_study(const std::string& name, const nlohmann::
     return std::make_unique<TurbulenceStudy>(turbulence_settings_from_json(settings));
   }
   if (name == "scoreboard") return ScoreboardStudy::from_settings(settings);
+  if (name == "falsification") return FalsificationCampaign::from_settings(settings);
   throw InputError(fmt::format(
-      "merge: unknown study '{}' (envelope, robustness, turbulence, scoreboard)", name));
+      "merge: unknown study '{}' (envelope, robustness, turbulence, scoreboard, falsification)",
+      name));
 }
 
 // A file's bytes; metrics.json's without its provenance block, which names each run.

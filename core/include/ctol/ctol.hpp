@@ -32,6 +32,7 @@
 #include "ctol/model/plant.hpp"
 #include "ctol/model/trim.hpp"
 #include "ctol/model/turbulence.hpp"
+#include "ctol/model/wind_signal.hpp"
 
 #include "ctol/reference/command_registry.hpp"
 #include "ctol/reference/commands.hpp"
@@ -81,6 +82,13 @@
 #include "ctol/studies/preview_study.hpp"
 #include "ctol/studies/robustness_study.hpp"
 #include "ctol/studies/turbulence_study.hpp"
+
+// falsification
+#include "ctol/falsification/falsification_campaign.hpp"
+#include "ctol/falsification/falsification_objective.hpp"
+#include "ctol/falsification/falsification_problem.hpp"
+#include "ctol/falsification/falsification_verify.hpp"
+#include "ctol/falsification/falsifier.hpp"
 
 #include "ctol/scoreboard/scoreboard.hpp"
 #include "ctol/scoreboard/scoreboard_program.hpp"

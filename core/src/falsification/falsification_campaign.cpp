@@ -104,13 +104,13 @@ std::vector<std::vector<double>> grid_inputs(const FalsificationProblem& problem
   return problem.grid.empty() ? std::vector<std::vector<double>>{} : points;
 }
 
-FalsificationCampaign::FalsificationCampaign(const CampaignSettings& s)
-    : FalsificationCampaign() {
+FalsificationCampaign::FalsificationCampaign(const CampaignSettings& s) : FalsificationCampaign() {
   controllers_ = s.controllers;
   falsifiers_ = s.falsifiers;
   repetitions_ = s.repetitions;
   first_seed_ = s.first_seed;
   budget_ = s.budget;
+  grids_ = s.grids;
   if (s.problem_files.empty()) throw InputError("falsification: no problem");
   for (const auto& file : s.problem_files) {
     problems_.push_back(
@@ -134,7 +134,7 @@ void FalsificationCampaign::make_cases() {
                                      quoted_excerpt(problems_[p]->name)));
       }
     }
-    const auto grid = grid_inputs(*problems_[p]);
+    const auto grid = grids_ ? grid_inputs(*problems_[p]) : std::vector<std::vector<double>>{};
     for (std::size_t c = 0; c < controllers_.size(); ++c) {
       for (const auto& input : grid) {
         cases_.push_back({.problem = p, .controller = c, .grid = true, .grid_input = input});
@@ -156,9 +156,13 @@ json FalsificationCampaign::settings() const {
                         {"document", *p->document},
                         {"scenario_document", *p->base_scenario_document}});
   }
-  return {{"problems", problems},     {"controllers", controllers_},
-          {"falsifiers", falsifiers_}, {"repetitions", repetitions_},
-          {"first_seed", first_seed_}, {"budget", budget_}};
+  return {{"problems", problems},
+          {"controllers", controllers_},
+          {"falsifiers", falsifiers_},
+          {"repetitions", repetitions_},
+          {"first_seed", first_seed_},
+          {"budget", budget_},
+          {"grids", grids_}};
 }
 
 std::unique_ptr<FalsificationCampaign> FalsificationCampaign::from_settings(const json& settings) {
@@ -180,6 +184,7 @@ std::unique_ptr<FalsificationCampaign> FalsificationCampaign::from_settings(cons
   campaign->repetitions_ = setting<std::size_t>(settings, "repetitions");
   campaign->first_seed_ = setting<std::uint64_t>(settings, "first_seed");
   campaign->budget_ = setting<std::size_t>(settings, "budget");
+  campaign->grids_ = setting<bool>(settings, "grids");
   campaign->make_cases();
   return campaign;
 }
@@ -195,8 +200,7 @@ std::shared_ptr<const FalsificationProblem> FalsificationCampaign::problem_named
 json FalsificationCampaign::compute_row(std::size_t index) const {
   const Case& c = cases_.at(index);
   const auto& problem = problems_[c.problem];
-  const auto objective =
-      objectives_->get(problem, c.problem, controllers_[c.controller]);
+  const auto objective = objectives_->get(problem, c.problem, controllers_[c.controller]);
   if (c.grid) {
     const InputOutcome outcome = objective->fly(c.grid_input);
     json row = to_json(outcome);
@@ -207,8 +211,8 @@ json FalsificationCampaign::compute_row(std::size_t index) const {
     row["input"] = c.grid_input;
     return row;
   }
-  const FalsificationRun run = falsify(*objective, falsifiers_[c.falsifier], budget_,
-                                       first_seed_ + c.repetition);
+  const FalsificationRun run =
+      falsify(*objective, falsifiers_[c.falsifier], budget_, first_seed_ + c.repetition);
   json row = to_json(run, *problem);
   row["index"] = index;
   row["kind"] = "search";

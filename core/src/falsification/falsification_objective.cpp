@@ -25,8 +25,8 @@ InputOutcome FalsificationObjective::fly(const std::vector<double>& input) const
   Scenario scenario = scenario_of_input(*problem_, input);
   const Specification specification = run_specification(scenario);
   // Per input, a controller that feeds forward computes the inversion in its design.
-  const ScenarioFeedforward feedforward = fixed_feedforward_ ? *fixed_feedforward_
-                                                             : ScenarioFeedforward{};
+  const ScenarioFeedforward feedforward =
+      fixed_feedforward_ ? *fixed_feedforward_ : ScenarioFeedforward{};
   const Run run = make_run(std::move(scenario), controller_);
   const Flight flight = ctol::fly(run, specification, feedforward);
   InputOutcome outcome;

@@ -31,8 +31,8 @@ constexpr std::size_t kMaxGustPoints = 50;
 constexpr std::size_t kMaxGridPoints = 100;
 constexpr double kMaxGustMps = 50.0;
 
-constexpr std::array<const char*, 6> kStateComponents = {"x_m",       "x_dot_mps", "z_m",
-                                                         "z_dot_mps", "theta_rad", "theta_dot_radps"};
+constexpr std::array<const char*, 6> kStateComponents = {
+    "x_m", "x_dot_mps", "z_m", "z_dot_mps", "theta_rad", "theta_dot_radps"};
 
 // A refusal at a JSON path of the problem file, made into the file's error by the caller.
 struct Refusal {
@@ -78,8 +78,9 @@ double number_at(const json& object, const std::string& path, const char* key, d
 
 std::size_t count_at(const json& value, const std::string& path, std::size_t low,
                      std::size_t high) {
-  if (!value.is_number_unsigned() || value.get<std::uint64_t>() < low ||
-      value.get<std::uint64_t>() > high) {
+  const bool whole = value.is_number_unsigned() ||
+                     (value.is_number_integer() && value.get<std::int64_t>() >= 0);
+  if (!whole || value.get<std::uint64_t>() < low || value.get<std::uint64_t>() > high) {
     refuse(path, fmt::format("must be a whole number in [{}, {}]", low, high));
   }
   return static_cast<std::size_t>(value.get<std::uint64_t>());
@@ -145,7 +146,8 @@ InputParameter read_input(const json& entry, const std::string& path) {
     p.kind = InputKind::coefficient_error;
     p.target = text_at(entry, path, "coefficient_error");
     if (index_of(perturbed_coefficient_names(), p.target) == kPerturbedCoefficients) {
-      refuse(json_path(path, "coefficient_error"), "one of " + joined(perturbed_coefficient_names()));
+      refuse(json_path(path, "coefficient_error"),
+             "one of " + joined(perturbed_coefficient_names()));
     }
     if (p.min <= -1.0) refuse(json_path(path, "min"), "a relative error must be above -1");
   }
@@ -159,8 +161,8 @@ void read_gusts(const json& gusts, FalsificationProblem& problem) {
   problem.gust_points = count_at(member(gusts, path, "points"), "gusts.points", 1, kMaxGustPoints);
   const double u_max = number_at(gusts, path, "u_g_max_mps", 0.0, kMaxGustMps);
   const double w_max = number_at(gusts, path, "w_g_max_mps", 0.0, kMaxGustMps);
-  for (const auto& [kind, bound, prefix] :
-       {std::tuple{InputKind::gust_u, u_max, "u_g_"}, std::tuple{InputKind::gust_w, w_max, "w_g_"}}) {
+  for (const auto& [kind, bound, prefix] : {std::tuple{InputKind::gust_u, u_max, "u_g_"},
+                                            std::tuple{InputKind::gust_w, w_max, "w_g_"}}) {
     for (std::size_t k = 0; k < problem.gust_points; ++k) {
       problem.inputs.push_back({.name = prefix + std::to_string(k + 1),
                                 .kind = kind,
@@ -179,7 +181,8 @@ void read_requirement(const json& requirement, FalsificationProblem& problem) {
   }
   for (std::size_t i = 0; i < limits.size(); ++i) {
     const std::string where = fmt::format("requirement.limits[{}]", i);
-    if (!limits[i].is_string()) refuse(where, "must be a string, not " + json_type_in_words(limits[i]));
+    if (!limits[i].is_string())
+      refuse(where, "must be a string, not " + json_type_in_words(limits[i]));
     problem.limits.push_back(limits[i].get<std::string>());
   }
 }
@@ -197,7 +200,8 @@ void read_grid(const json& grid, FalsificationProblem& problem) {
 // "set": fixed changes of the base scenario, before any input.
 void apply_set(const json& set, json& scenario) {
   if (!set.is_object()) refuse("set", "must be an object, not " + json_type_in_words(set));
-  for (const auto& [dotted, value] : set.items()) slot_at(scenario, dotted, json_path("set", dotted)) = value;
+  for (const auto& [dotted, value] : set.items())
+    slot_at(scenario, dotted, json_path("set", dotted)) = value;
 }
 
 // Every parameter at its bounds makes a scenario the scenario's checks accept; the requirement
@@ -241,16 +245,17 @@ void check_against_scenario(const FalsificationProblem& problem) {
 
 FalsificationProblem read_problem(const json& document, const std::filesystem::path& file,
                                   const json* scenario_document) {
-  only_keys(document, "", {"description", "scenario", "set", "requirement", "robustness_tolerance",
-                           "grid", "inputs", "gusts"});
+  only_keys(document, "",
+            {"description", "scenario", "set", "requirement", "robustness_tolerance", "grid",
+             "inputs", "gusts"});
   FalsificationProblem problem;
   problem.name = file.stem().string();
   problem.file = file;
   problem.document = std::make_shared<const json>(document);
   problem.description = text_at(document, "", "description");
   problem.scenario_file = file.parent_path() / text_at(document, "", "scenario");
-  json scenario = scenario_document ? *scenario_document
-                                    : read_scenario_document(problem.scenario_file);
+  json scenario =
+      scenario_document ? *scenario_document : read_scenario_document(problem.scenario_file);
   problem.base_scenario_document = std::make_shared<const json>(scenario);
   if (document.contains("set")) apply_set(document["set"], scenario);
   problem.scenario_document = std::make_shared<const json>(std::move(scenario));
@@ -305,7 +310,8 @@ void apply_initial_offsets(const FalsificationProblem& problem, const std::vecto
   s.initial_state = InitialStateKind::given;
 }
 
-void apply_gusts(const FalsificationProblem& problem, const std::vector<double>& input, Scenario& s) {
+void apply_gusts(const FalsificationProblem& problem, const std::vector<double>& input,
+                 Scenario& s) {
   if (problem.gust_points == 0) return;
   std::vector<double> u(problem.gust_points, 0.0), w(problem.gust_points, 0.0);
   for (std::size_t i = 0; i < input.size(); ++i) {
@@ -321,11 +327,10 @@ void apply_gusts(const FalsificationProblem& problem, const std::vector<double>&
 FalsificationProblemError::FalsificationProblemError(const std::string& file,
                                                      const std::string& path,
                                                      const std::string& reason)
-    : InputError(fmt::format("falsification problem {}: {}: {}",
-                             quoted_excerpt(file, kMaxQuotedPathChars),
-                             path.empty() ? std::string("(top level)")
-                                          : escaped_excerpt(path, kMaxQuotedPathChars),
-                             reason)),
+    : InputError(fmt::format(
+          "falsification problem {}: {}: {}", quoted_excerpt(file, kMaxQuotedPathChars),
+          path.empty() ? std::string("(top level)") : escaped_excerpt(path, kMaxQuotedPathChars),
+          reason)),
       file_(file),
       path_(path),
       reason_(reason) {}
@@ -436,9 +441,9 @@ double requirement_robustness(const FalsificationProblem& problem,
                               const SpecificationEvaluation& evaluation) {
   double smallest = std::numeric_limits<double>::infinity();
   for (const LimitMargin& m : evaluation.margins) {
-    const bool kept = problem.limits.empty() ||
-                      std::find(problem.limits.begin(), problem.limits.end(), m.limit) !=
-                          problem.limits.end();
+    const bool kept =
+        problem.limits.empty() ||
+        std::find(problem.limits.begin(), problem.limits.end(), m.limit) != problem.limits.end();
     if (kept && !std::isnan(m.relative_margin)) smallest = std::min(smallest, m.relative_margin);
   }
   if (is_failure_class(evaluation.verdict)) return std::min(-1.0, smallest);

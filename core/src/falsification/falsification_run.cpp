@@ -121,7 +121,8 @@ std::vector<double> input_from_text(const std::string& text) {
     values.push_back(x);
     i = next + 1;
   }
-  if (values.empty()) throw InputError(fmt::format("an input {} has no value", quoted_excerpt(text)));
+  if (values.empty())
+    throw InputError(fmt::format("an input {} has no value", quoted_excerpt(text)));
   return values;
 }
 

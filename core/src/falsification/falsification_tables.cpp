@@ -56,7 +56,9 @@ double rate(const Group& g) {
                        : kNaN;
 }
 
-bool is_search(const json& row) { return row.value("kind", std::string()) == "search"; }
+bool is_search(const json& row) {
+  return row.value("kind", std::string()) == "search";
+}
 
 std::vector<Group> groups_of(const FalsificationCampaign& campaign, const std::vector<json>& rows) {
   std::vector<Group> groups;
@@ -71,7 +73,8 @@ std::vector<Group> groups_of(const FalsificationCampaign& campaign, const std::v
       return x.property == row["property"] && x.controller == row["controller"] &&
              x.falsifier == row["falsifier"];
     });
-    if (g == groups.end()) throw InputError("falsification: a row of no problem x controller x falsifier");
+    if (g == groups.end())
+      throw InputError("falsification: a row of no problem x controller x falsifier");
     ++g->repetitions;
     const auto simulations = row["simulations"].get<std::size_t>();
     g->simulations += simulations;
@@ -157,9 +160,9 @@ std::string markdown(const std::vector<Group>& groups, const std::vector<json>& 
       "median best robustness | lowest robustness | grid's lowest |\n"
       "|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const Group& g : groups) {
-    const std::string range =
-        g.to_falsify.empty() ? "-"
-                             : fmt::format("{}-{}", stat(g.to_falsify, "min"), stat(g.to_falsify, "max"));
+    const std::string range = g.to_falsify.empty() ? "-"
+                                                   : fmt::format("{}-{}", stat(g.to_falsify, "min"),
+                                                                 stat(g.to_falsify, "max"));
     text += fmt::format("| {} | {} | {} | {}/{} | {} | {} | {} | {} | {} | {} |\n", g.property,
                         g.controller, g.falsifier, g.falsified, g.repetitions,
                         short_number(stat(g.to_falsify, "median")),
@@ -191,14 +194,14 @@ std::string FalsificationCampaign::table(const std::vector<json>& rows) const {
       "best_robustness,verdict,worst_limit\n";
   for (const json& row : rows) {
     if (!is_search(row)) continue;
-    text += fmt::format(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{}\n", row["system"].get<std::string>(),
-        row["property"].get<std::string>(), row["simulations"].get<std::size_t>(),
-        cell(number_at(row, "time_s")), row["falsified"].get<bool>() ? 1 : 0,
-        cell(number_at(row, "robustness")), input_text(row["input"].get<std::vector<double>>()),
-        row["controller"].get<std::string>(), row["falsifier"].get<std::string>(),
-        row["seed"].get<std::uint64_t>(), cell(number_at(row, "best_robustness")),
-        row["verdict"].get<std::string>(), row["worst_limit"].get<std::string>());
+    text += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                        row["system"].get<std::string>(), row["property"].get<std::string>(),
+                        row["simulations"].get<std::size_t>(), cell(number_at(row, "time_s")),
+                        row["falsified"].get<bool>() ? 1 : 0, cell(number_at(row, "robustness")),
+                        input_text(row["input"].get<std::vector<double>>()),
+                        row["controller"].get<std::string>(), row["falsifier"].get<std::string>(),
+                        row["seed"].get<std::uint64_t>(), cell(number_at(row, "best_robustness")),
+                        row["verdict"].get<std::string>(), row["worst_limit"].get<std::string>());
   }
   return text;
 }
@@ -206,17 +209,17 @@ std::string FalsificationCampaign::table(const std::vector<json>& rows) const {
 json FalsificationCampaign::summary(const std::vector<json>& rows) const {
   json groups = json::array();
   for (const Group& g : groups_of(*this, rows)) {
-    groups.push_back({{"property", g.property},
-                      {"controller", g.controller},
-                      {"falsifier", g.falsifier},
-                      {"repetitions", g.repetitions},
-                      {"falsified", g.falsified},
-                      {"falsification_rate", number_or_null(rate(g))},
-                      {"median_simulations", number_or_null(stat(g.to_falsify, "median"))},
-                      {"mean_simulations", number_or_null(stat(g.to_falsify, "mean"))},
-                      {"median_best_robustness", number_or_null(median(g.best))},
-                      {"grid_lowest_robustness",
-                       number_or_null(grid_lowest(rows, g.property, g.controller))}});
+    groups.push_back(
+        {{"property", g.property},
+         {"controller", g.controller},
+         {"falsifier", g.falsifier},
+         {"repetitions", g.repetitions},
+         {"falsified", g.falsified},
+         {"falsification_rate", number_or_null(rate(g))},
+         {"median_simulations", number_or_null(stat(g.to_falsify, "median"))},
+         {"mean_simulations", number_or_null(stat(g.to_falsify, "mean"))},
+         {"median_best_robustness", number_or_null(median(g.best))},
+         {"grid_lowest_robustness", number_or_null(grid_lowest(rows, g.property, g.controller))}});
   }
   return {{"groups", groups}, {"budget", budget_}, {"repetitions", repetitions_}};
 }

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <charconv>
-#include <map>
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -25,12 +25,21 @@ namespace {
 using nlohmann::json;
 
 const std::vector<std::string> kColumns = {
-    "system",     "property",   "simulations", "time",          "falsified",
-    "robustness", "input",      "controller",  "falsifier",     "seed",
-    "best_robustness", "verdict", "worst_limit"};
+    "system",          "property", "simulations", "time",      "falsified",
+    "robustness",      "input",    "controller",  "falsifier", "seed",
+    "best_robustness", "verdict",  "worst_limit"};
 
-enum Column { property = 1, simulations = 2, falsified = 4, robustness = 5, input = 6,
-              controller = 7, falsifier = 8, seed = 9, best_robustness = 10 };
+enum Column {
+  property = 1,
+  simulations = 2,
+  falsified = 4,
+  robustness = 5,
+  input = 6,
+  controller = 7,
+  falsifier = 8,
+  seed = 9,
+  best_robustness = 10
+};
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> cells;
@@ -83,7 +92,8 @@ class RowChecker {
     }
     Reflight r{.line = line};
     r.problem = campaign_.problem_named(cells[property]);
-    if (!r.problem) reject("property", "no problem of the campaign is named " + quoted_excerpt(cells[property]));
+    if (!r.problem)
+      reject("property", "no problem of the campaign is named " + quoted_excerpt(cells[property]));
     r.controller = cells[controller];
     known(campaign_.controllers(), cells[controller], "controller");
     known(campaign_.falsifiers(), cells[falsifier], "falsifier");
@@ -118,7 +128,8 @@ class RowChecker {
   }
   void check_seed(const std::string& text) {
     const auto s = count_of(text);
-    if (!s || *s < campaign_.first_seed() || *s - campaign_.first_seed() >= campaign_.repetitions()) {
+    if (!s || *s < campaign_.first_seed() ||
+        *s - campaign_.first_seed() >= campaign_.repetitions()) {
       reject("seed", quoted_excerpt(text) + " is not a seed of the campaign");
     }
   }
@@ -145,7 +156,8 @@ class RowChecker {
     for (std::size_t i = 0; i < values.size(); ++i) {
       const InputParameter& p = problem.inputs[i];
       if (!(values[i] >= p.min && values[i] <= p.max)) {
-        reject("input", fmt::format("{} = {} is outside [{}, {}]", p.name, values[i], p.min, p.max));
+        reject("input",
+               fmt::format("{} = {} is outside [{}, {}]", p.name, values[i], p.min, p.max));
       }
     }
   }
@@ -163,7 +175,8 @@ void refly(const std::vector<Reflight>& rows, unsigned threads, FalsificationVer
   for (const Reflight& r : rows) {
     auto& slot = objectives[{r.problem->name, r.controller}];
     if (!slot) {
-      slot = std::make_unique<FalsificationObjective>(r.problem, registered_controller(r.controller));
+      slot =
+          std::make_unique<FalsificationObjective>(r.problem, registered_controller(r.controller));
     }
   }
   std::atomic<std::size_t> next{0};
@@ -179,13 +192,14 @@ void refly(const std::vector<Reflight>& rows, unsigned threads, FalsificationVer
       if (!same || (again < 0.0) != r.falsified) {
         out.disagreements.push_back(
             {r.line, "robustness",
-             fmt::format("recorded {:.17g}, re-flown {:.17g} (tolerance {:g})", r.robustness,
-                         again, r.problem->robustness_tolerance)});
+             fmt::format("recorded {:.17g}, re-flown {:.17g} (tolerance {:g})", r.robustness, again,
+                         r.problem->robustness_tolerance)});
       }
     }
   };
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(rows.size(), 1)));
+  threads =
+      static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(rows.size(), 1)));
   std::vector<std::thread> pool;
   for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
   work();

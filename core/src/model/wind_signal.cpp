@@ -1,5 +1,6 @@
 #include "ctol/model/wind_signal.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 
@@ -31,7 +32,8 @@ double joined(const std::vector<double>& points, double h, double t) {
   if (k >= points.size()) return points.back();
   const double from = k == 0 ? 0.0 : points[k - 1];
   const double to = points[k];
-  return from + (to - from) * smootherstep(position - static_cast<double>(k));
+  const double value = from + (to - from) * smootherstep(position - static_cast<double>(k));
+  return std::clamp(value, std::min(from, to), std::max(from, to));  // rounding stays inside
 }
 
 }  // namespace
@@ -40,9 +42,10 @@ ControlPointWind::ControlPointWind(std::vector<double> u_points_mps,
                                    std::vector<double> w_points_mps, double span_s)
     : u_(std::move(u_points_mps)), w_(std::move(w_points_mps)), span_s_(span_s) {
   if (u_.empty() || u_.size() != w_.size()) {
-    throw InputError(fmt::format("wind signal: {} u_g and {} w_g points (the same number, at "
-                                 "least one, of each)",
-                                 u_.size(), w_.size()));
+    throw InputError(
+        fmt::format("wind signal: {} u_g and {} w_g points (the same number, at "
+                    "least one, of each)",
+                    u_.size(), w_.size()));
   }
   if (!(std::isfinite(span_s_) && span_s_ > 0.0)) {
     throw InputError(fmt::format("wind signal: span {} s must be positive and finite", span_s_));

@@ -59,6 +59,7 @@ struct CampaignSettings {
   std::size_t repetitions = 10;          // seeds first_seed .. first_seed + repetitions - 1
   std::uint64_t first_seed = 0;
   std::size_t budget = 300;
+  bool grids = true;  // each problem's brute-force grid (problem.grid) beside the falsifiers
 };
 
 class FalsificationCampaign final : public SweepStudy {
@@ -106,6 +107,7 @@ class FalsificationCampaign final : public SweepStudy {
   std::size_t repetitions_ = 10;
   std::uint64_t first_seed_ = 0;
   std::size_t budget_ = 300;
+  bool grids_ = true;
   std::vector<Case> cases_;
   std::shared_ptr<ObjectiveCache> objectives_;
 };

@@ -34,7 +34,8 @@ class FalsificationProblemError : public InputError {
 
 // What a parameter of the input space changes.
 enum class InputKind {
-  scenario_number,    // a number of the scenario document at a dotted path ("command.parameters.height_m")
+  scenario_number,    // a number of the scenario document at a dotted path
+                      // ("command.parameters.height_m")
   initial_offset,     // an offset of one component of the initial state, SI
   coefficient_error,  // the relative error e of one coefficient of the flown aircraft (x (1 + e))
   gust_u,             // u_g at one control point of the wind signal, m/s

@@ -65,8 +65,8 @@ class SearchSession {
 
 // A falsifier searches until session.done(); `parameters` are its own, checked against
 // FalsifierType::parameters with every default filled in.
-using FalsifierSearch = std::function<void(SearchSession& session,
-                                           const nlohmann::json& parameters, std::uint64_t seed)>;
+using FalsifierSearch = std::function<void(SearchSession& session, const nlohmann::json& parameters,
+                                           std::uint64_t seed)>;
 
 struct FalsifierType {
   static constexpr const char* kind = "falsifier";
