@@ -9,8 +9,8 @@ set(CTOL_INSTALL_PYTHONDIR
 # One source per topic. No LTO
 # (NO_EXTRAS): it would serialise the compiles again at the link.
 pybind11_add_module(ctol_python MODULE NO_EXTRAS
-  convert.cpp errors.cpp interrupt.cpp inversion.cpp scenarios.cpp controller.cpp runs.cpp module.cpp
-  model.cpp)
+  convert.cpp errors.cpp interrupt.cpp inversion.cpp scenarios.cpp controller.cpp runs.cpp falsify.cpp
+  module.cpp model.cpp)
 set_target_properties(ctol_python PROPERTIES
   OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${CTOL_PYTHON_BUILD_DIR}/ctol
@@ -21,7 +21,7 @@ set_target_properties(ctol_python PROPERTIES
 set_target_properties(ctol_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(ctol_python PRIVATE ctol_core fmt::fmt ctol_warnings)
 # Each unit spends most of its time on pybind11's own headers and templates, the same in every
-# unit: two unity units of five and four sources parse them twice instead of nine times and run
+# unit: two unity units of five sources each parse them twice instead of ten times and run
 # side by side. model.cpp comes last, as its own array_of() would hide convert.cpp's from the
 # sources after it in a unit. The bindings are glue (the work is done in libctol_core), so -O1
 # in Release.

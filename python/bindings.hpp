@@ -77,5 +77,6 @@ void bind_inversion(py::module_& m);
 void bind_scenarios(py::module_& m);
 void bind_controllers(py::module_& m);
 void bind_runs(py::module_& m);
+void bind_falsify(py::module_& m);
 
 }  // namespace ctol::python

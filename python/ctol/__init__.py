@@ -25,6 +25,8 @@ from ._core import (  # noqa: F401  (named for readers and linters)
     SimulationError,
     InversionError,
     HealthCheckError,
+    falsify,
+    list_falsifiers,
     run,
 )
 from ._locations import SCENARIO_FOLDER
