@@ -31,7 +31,11 @@ void as_read_from_a_file(nlohmann::json& value) {
 // The problem: a path (a str or an os.PathLike) or a dict of a problem file's fields, named in
 // errors by `file`, whose folder resolves the scenario path in it (default: the current one).
 std::shared_ptr<const FalsificationProblem> problem_of(py::handle value, py::handle file) {
+  const auto is_path = [](py::handle v) {
+    return py::isinstance<py::str>(v) || py::hasattr(v, "__fspath__");
+  };
   if (py::isinstance<py::dict>(value)) {
+    if (!file.is_none() && !is_path(file)) throw py::type_error("falsify: file must be a path");
     const std::filesystem::path named =
         file.is_none() ? std::filesystem::path("problem") : file.cast<std::filesystem::path>();
     nlohmann::json document = json_of(value, "problem");
@@ -39,7 +43,7 @@ std::shared_ptr<const FalsificationProblem> problem_of(py::handle value, py::han
     return std::make_shared<const FalsificationProblem>(
         falsification_problem_from_json(document, named));
   }
-  if (py::isinstance<py::str>(value) || py::hasattr(value, "__fspath__")) {
+  if (is_path(value)) {
     if (!file.is_none()) {
       throw InputError(
           "falsify: file names a problem given as a dict; a problem file is named "

@@ -217,6 +217,8 @@ def test_a_bad_problem_argument_raises(tmp_path):
         ctol.falsify(tmp_path / "missing.json")
     with pytest.raises(TypeError, match="problem must be a path or a dict, not int"):
         ctol.falsify(3)
+    with pytest.raises(TypeError, match="file must be a path"):
+        ctol.falsify({}, file=3)
 
 
 def test_the_registered_falsifiers_are_listed():
