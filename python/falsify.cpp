@@ -17,17 +17,6 @@
 namespace ctol::python {
 namespace {
 
-// Every non-negative integer of `value` as unsigned, as the file reader reads it (a problem's
-// counts are unsigned integers; a Python int converts as a signed one).
-void as_read_from_a_file(nlohmann::json& value) {
-  if (value.is_structured()) {
-    for (nlohmann::json& item : value) as_read_from_a_file(item);
-  } else if (value.is_number_integer() && !value.is_number_unsigned() &&
-             value.get<std::int64_t>() >= 0) {
-    value = value.get<std::uint64_t>();
-  }
-}
-
 // The problem: a path (a str or an os.PathLike) or a dict of a problem file's fields, named in
 // errors by `file`, whose folder resolves the scenario path in it (default: the current one).
 std::shared_ptr<const FalsificationProblem> problem_of(py::handle value, py::handle file) {
@@ -39,7 +28,6 @@ std::shared_ptr<const FalsificationProblem> problem_of(py::handle value, py::han
     const std::filesystem::path named =
         file.is_none() ? std::filesystem::path("problem") : file.cast<std::filesystem::path>();
     nlohmann::json document = json_of(value, "problem");
-    as_read_from_a_file(document);
     return std::make_shared<const FalsificationProblem>(
         falsification_problem_from_json(document, named));
   }
