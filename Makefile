@@ -174,6 +174,18 @@ turbulence: build
 	$(BUILD)/turbulence
 	$(GNUPLOT) paper_figures/turbulence.gp
 
+# Falsification (docs/falsification.md): every problem of scenarios/falsification/ x every
+# controller but the preview one x every falsifier, repeated from seeds, and the brute-force
+# grids; results in $(RESULTS)/falsification, then the figures. FALSIFY_FLAGS pass options on,
+# e.g. make falsify FALSIFY_FLAGS="--budget 100".
+.PHONY: falsify
+FALSIFY_FLAGS ?=
+
+falsify: build
+	$(BUILD)/falsify $(FALSIFY_FLAGS)
+	$(GNUPLOT) paper_figures/falsification_convergence.gp
+	$(GNUPLOT) paper_figures/falsification_rates.gp
+
 # ---- the report (docs/report.md): every figure, table and verdict on one page ----------------
 # Runs the target of each section whose results are missing (not bench or scoreboard), then
 # writes $(BUILD)/report/index.html. REPORT_FLAGS=--no-run: only what is there, in seconds.
