@@ -54,10 +54,13 @@ SECTIONS = [
     ("preview", "Preview-limited inversion", "preview", ["preview/metrics.json", "preview/table.md"],
      ["preview"]),
     ("turbulence", "Turbulence", "turbulence", ["turbulence/metrics.json"], ["turbulence"]),
+    ("falsification", "Falsification", "falsify", ["falsification/metrics.json"],
+     ["falsification_convergence", "falsification_rates"]),
     ("scoreboard", "Scoreboard", "scoreboard", ["scoreboard/results.json"], ["scoreboard"]),
     ("performance", "Performance", "bench", ["bench.json"], ["work_precision"]),
 ]
-# Targets the report runs itself when their results are missing; the others it only names.
+# Targets the report runs itself when their results are missing; the others it only names (among
+# them bench and falsify, which take minutes).
 RUN_BY_REPORT = {"figures", "check", "compare", "slips", "envelope", "robustness", "scoreboard"}
 
 
@@ -564,18 +567,24 @@ def markdown_file(r, relative, target):
     return r.missing_note(target, relative) if text is None else markdown_to_html(text)
 
 
-def study_section(r, sid, tables):
-    """A study's provenance line, figure and tables(summary); where metrics.json's summary cannot
-    be read, the note stands in the tables' place."""
+def study_section(r, sid, tables, target=None, figures=None, settings=None):
+    """A study's provenance line, settings(its metrics.json's settings) when given, figures
+    (default: the one named as the study) and tables(summary); `target` makes them (default: the
+    study's id). Where the settings or the summary cannot be read, the note stands in their
+    place."""
+    target, figures = target or sid, figures or [sid]
     metrics = r.read_json(f"{sid}/metrics.json")
     if metrics is not None:
         metrics.expect(OBJECT)  # a file that is no object: the note is the whole section
     parts = [r.provenance_line(sid, [f"{sid}/metrics.json"])]
-    image = r.image(sid, gp_caption(sid))
-    parts.append(markup("<figure>{}<figcaption>{}</figcaption></figure>",
-                        image or r.missing_note(sid, f"{sid}.png"), gp_caption(sid)))
+    if metrics is not None and settings:
+        parts.append(r.guard(lambda: settings(metrics.get("settings", OBJECT))))
+    for name in figures:
+        image = r.image(name, gp_caption(name))
+        parts.append(markup("<figure>{}<figcaption>{}</figcaption></figure>",
+                            image or r.missing_note(target, f"{name}.png"), gp_caption(name)))
     if metrics is None:
-        parts.append(r.missing_note(sid, f"{sid}/metrics.json"))
+        parts.append(r.missing_note(target, f"{sid}/metrics.json"))
     else:
         parts.append(r.guard(lambda: tables(metrics.get("summary", OBJECT))))
     return join(parts)
@@ -639,6 +648,59 @@ def turbulence_tables(summary):
     return html_table(["method", "turbulence", "p50 (m)", "p90 (m)", "p99 (m)", "diverged",
                        "controls beyond limits"], rows,
                       caption="Max total error: percentiles over the realisations")
+
+
+def counted(names, one, many):
+    """"3 controllers (a, b, c)"."""
+    return f"{len(names)} {one if len(names) == 1 else many} ({', '.join(names)})"
+
+
+def falsification_settings(settings):
+    """The campaign in a sentence: its problems, controllers, falsifiers, repetitions, budget."""
+    problems = [p.get("name", TEXT) for p in settings.get("problems", LIST)]
+    controllers = [c.expect(TEXT) for c in settings.get("controllers", LIST)]
+    falsifiers = [f.expect(TEXT) for f in settings.get("falsifiers", LIST)]
+    first_seed = settings.get("first_seed", INTEGER, None)
+    seeds = "" if first_seed is None else f" from seed {first_seed}"
+    grids = {True: "; and the grid of each problem that has one", False: "; no grids",
+             None: ""}[settings.get("grids", BOOLEAN, None)]
+    return markup('<p class="note">The campaign: {}, {}, {}; {} repetitions of each search{}, '
+                  "each of at most {} simulations{}.</p>",
+                  counted(problems, "problem", "problems"),
+                  counted(controllers, "controller", "controllers"),
+                  counted(falsifiers, "falsifier", "falsifiers"),
+                  settings.get("repetitions", INTEGER), seeds, settings.get("budget", INTEGER),
+                  grids)
+
+
+def falsified_class(falsified, repetitions):
+    """Red where every repetition falsified, amber where some did, green where none did."""
+    if repetitions <= 0:
+        return ""
+    return "pass" if falsified == 0 else ("fail" if falsified >= repetitions else "known")
+
+
+def falsification_tables(summary):
+    rows, classes = [], []
+    for g in summary.get("groups", LIST):
+        falsified, repetitions = g.get("falsified", INTEGER), g.get("repetitions", INTEGER)
+        rows.append([g.get("property", TEXT), g.get("controller", TEXT), g.get("falsifier", TEXT),
+                     f"{falsified} of {repetitions}",
+                     number(g.get("median_simulations", NUMBER_OR_NULL), 4),
+                     number(g.get("median_best_robustness", NUMBER_OR_NULL), 4),
+                     number(g.get("grid_lowest_robustness", NUMBER_OR_NULL, None), 4)])
+        classes.append(falsified_class(falsified, repetitions))
+    if not rows:
+        return markup('<p class="note">The summary holds no search.</p>')
+    return html_table(["problem", "controller", "falsifier", "falsified",
+                       "median simulations to falsify", "median best robustness",
+                       "grid's lowest robustness"], rows, classes,
+                      caption="The searches, by problem, controller and falsifier: the "
+                              "repetitions that found a falsifying input (red: all, amber: "
+                              "some, green: none), the median simulations to the first one, "
+                              "the median of the best robustness found (below 0: the "
+                              "specification is violated) and the lowest on the problem's grid "
+                              "(- where none)")
 
 
 def section_scoreboard(r):
@@ -864,6 +926,10 @@ RENDERERS = {"figures": section_figures, "check": section_check,
              "robustness": lambda r: study_section(r, "robustness", robustness_tables),
              "preview": lambda r: section_markdown(r, "preview", "preview", "preview"),
              "turbulence": lambda r: study_section(r, "turbulence", turbulence_tables),
+             "falsification": lambda r: study_section(
+                 r, "falsification", falsification_tables, target="falsify",
+                 figures=["falsification_convergence", "falsification_rates"],
+                 settings=falsification_settings),
              "scoreboard": section_scoreboard, "performance": section_performance}
 
 
