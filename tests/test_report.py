@@ -15,6 +15,7 @@ import subprocess
 import sys
 import tempfile
 import unittest
+import unittest.mock
 import zlib
 from pathlib import Path
 
@@ -67,7 +68,7 @@ class Report(unittest.TestCase):
     def test_missing_sections_name_their_targets_and_show_no_image(self):
         page = self.page()
         for target in ("figures", "check", "compare", "slips", "envelope", "robustness",
-                       "scoreboard", "bench"):
+                       "falsify", "scoreboard", "bench"):
             self.assertIn(f"<code>make {target}</code>", page, target)
         self.assertNotIn("<img", page)
         self.assertNotIn("<tbody></tbody>", page)
@@ -126,6 +127,48 @@ class Report(unittest.TestCase):
         self.assertIn("<td>feedback_only</td><td>3</td>", page)
         self.assertIn("scoreboard/results.json", page)  # its provenance row
 
+    def test_falsification_shows_its_settings_and_searches(self):
+        self.write("falsification/metrics.json", falsification_metrics())
+        section = sections(self.page())["falsification"]
+        self.assertIn("The campaign: 2 problems (noe_box, terrain), 2 controllers (feedback_only, "
+                      "feedforward_feedback), 1 falsifier (random); 3 repetitions of each search "
+                      "from seed 0, each of at most 20 simulations; and the grid of each problem "
+                      "that has one.", section)
+        self.assertIn('<tr class="fail"><td>noe_box</td><td>feedback_only</td><td>random</td>'
+                      "<td>3 of 3</td><td>1</td><td>-10.42</td><td>-98.9</td></tr>", section)
+        self.assertIn('<tr class="known"><td>terrain</td><td>feedback_only</td><td>random</td>'
+                      "<td>1 of 3</td><td>5</td><td>0.02</td><td>-</td></tr>", section)
+        self.assertIn('<tr class="pass"><td>terrain</td><td>feedforward_feedback</td>'
+                      "<td>random</td><td>0 of 3</td><td>-</td><td>0.1191</td><td>-</td></tr>",
+                      section)
+        for name in ("falsification_convergence", "falsification_rates"):
+            self.assertIn(f"<code>make falsify</code> makes {name}.png", section)
+
+    def test_falsification_missing_names_make_falsify(self):
+        section = sections(self.page())["falsification"]
+        self.assertIn("<code>make falsify</code> makes falsification/metrics.json", section)
+        self.assertNotIn("<img", section)
+        (self.build / "figures").mkdir()
+        for name in ("falsification_convergence", "falsification_rates"):
+            (self.build / "figures" / f"{name}.png").write_bytes(png_bytes())
+        section = sections(self.page())["falsification"]
+        for name in ("falsification_convergence", "falsification_rates"):
+            self.assertIn(f'<img src="figures/{name}.png"', section)
+
+    def test_the_report_never_runs_make_falsify_or_bench(self):
+        report, targets = load_report(), []
+
+        def run(command, **_):
+            targets.append(command[-1])
+            return subprocess.CompletedProcess(command, 0)
+
+        with unittest.mock.patch.object(report.subprocess, "run", run), \
+                contextlib.redirect_stdout(io.StringIO()):
+            report.Report(self.build, self.build / "report").run_missing()
+        self.assertIn("figures", targets)
+        self.assertNotIn("falsify", targets)
+        self.assertNotIn("bench", targets)
+
     def test_performance_shows_the_medians(self):
         self.write("bench.json", {
             "context": {"date": "2026-01-02", "host_name": "h", "num_cpus": 2},
@@ -151,6 +194,28 @@ def load_report():
     spec.loader.exec_module(module)
     module.command_output = lambda command: None  # no git or gnuplot per page
     return module
+
+
+def falsification_group(problem, controller, falsified, median, best, grid=None):
+    return {"property": problem, "controller": controller, "falsifier": "random",
+            "repetitions": 3, "falsified": falsified, "falsification_rate": falsified / 3,
+            "median_simulations": median, "mean_simulations": median,
+            "median_best_robustness": best, "grid_lowest_robustness": grid}
+
+
+def falsification_metrics():
+    """A campaign's metrics.json: two problems, one with a grid, the searches by their outcome."""
+    problems = [{"name": name, "file": f"scenarios/falsification/{name}.json",
+                 "document": {"description": name}, "scenario_document": {}}
+                for name in ("noe_box", "terrain")]
+    return {"provenance": provenance("a" * 40),
+            "settings": {"problems": problems, "falsifiers": ["random"],
+                         "controllers": ["feedback_only", "feedforward_feedback"],
+                         "repetitions": 3, "first_seed": 0, "budget": 20, "grids": True},
+            "summary": {"budget": 20, "repetitions": 3, "groups": [
+                falsification_group("noe_box", "feedback_only", 3, 1, -10.42, -98.9),
+                falsification_group("terrain", "feedback_only", 1, 5, 0.02),
+                falsification_group("terrain", "feedforward_feedback", 0, None, 0.1191)]}}
 
 
 def percentiles(value):
@@ -188,6 +253,7 @@ def full_results():
         "per_intensity": {"feedback_only": [{"intensity": "light", "fraction_diverged": 0.0,
                                              "fraction_beyond_limits": 0.5,
                                              "max_total_error_m": percentiles(2.0)}]}}}
+    tree["falsification/metrics.json"] = falsification_metrics()
     tree["bench.json"] = {
         "context": {"date": "2026-01-02", "host_name": "h", "num_cpus": 2, "mhz_per_cpu": 3000,
                     "load_avg": [0.5, 0.25], "library_build_type": "release"},
@@ -202,9 +268,10 @@ def full_results():
 
 
 FIGURES = ["fig2", "fig3", "fig5", "fig6", "fig7", "compare", "slips", "envelope", "robustness",
-           "preview", "turbulence", "scoreboard", "work_precision"]
+           "preview", "turbulence", "falsification_convergence", "falsification_rates",
+           "scoreboard", "work_precision"]
 SECTION_IDS = ["figures", "check", "compare", "slips", "envelope", "robustness", "preview",
-               "turbulence", "scoreboard", "performance", "provenance"]
+               "turbulence", "falsification", "scoreboard", "performance", "provenance"]
 
 
 # The object keys that are data (a method, an outcome, a column, a library), not field names.
@@ -383,7 +450,7 @@ def corrupt_cases():
     sigma = ("summary", "per_sigma", "feedback_only", 0)
     intensity = ("summary", "per_intensity", "feedback_only", 0)
     check_sections = {"figures", "check", "verdict"}
-    return [
+    return falsification_cases(t["falsification/metrics.json"]) + [
         ("fraction_diverged a string", "robustness/metrics.json",
          replaced(robustness, sigma + ("fraction_diverged",), "0.25"), {"robustness"},
          "summary.per_sigma.feedback_only[0].fraction_diverged: expected a number, found a string"),
@@ -429,6 +496,42 @@ def corrupt_cases():
                   "x"), {"envelope"},
          "summary.largest_ok_height_m_per_duration: expected a list, found a string"),
     ]
+
+
+def falsification_cases(metrics):
+    """corrupt_cases() of falsification/metrics.json."""
+    file, group = "falsification/metrics.json", ("summary", "groups", 0)
+    return [(what, file, contents, {"falsification"}, problem) for what, contents, problem in [
+        ("falsification a list", [], "the top level: expected an object, found a list"),
+        ("falsification summary a list", replaced(metrics, ("summary",), []),
+         "summary: expected an object, found a list"),
+        ("falsification without summary", removed(metrics, ("summary",)), "summary: missing"),
+        ("falsification without groups", removed(metrics, ("summary", "groups")),
+         "summary.groups: missing"),
+        ("falsification groups an object", replaced(metrics, ("summary", "groups"), {}),
+         "summary.groups: expected a list, found an object"),
+        ("falsified a string", replaced(metrics, group + ("falsified",), "3"),
+         'summary.groups[0].falsified: expected an integer, found a string, "3"'),
+        ("falsified a fraction", replaced(metrics, group + ("falsified",), 2.5),
+         "summary.groups[0].falsified: expected an integer, found a number, 2.5"),
+        ("a group without its controller", removed(metrics, group + ("controller",)),
+         "summary.groups[0].controller: missing"),
+        ("median_simulations a string", replaced(metrics, group + ("median_simulations",), "1"),
+         "summary.groups[0].median_simulations: expected a number or null, found a string"),
+        ("grid_lowest_robustness a list",
+         replaced(metrics, group + ("grid_lowest_robustness",), [1]),
+         "summary.groups[0].grid_lowest_robustness: expected a number or null, found a list"),
+        ("falsification without settings", removed(metrics, ("settings",)), "settings: missing"),
+        ("a controller a number", replaced(metrics, ("settings", "controllers", 1), 4),
+         "settings.controllers[1]: expected a string, found an integer, 4"),
+        ("a problem without its name", removed(metrics, ("settings", "problems", 0, "name")),
+         "settings.problems[0].name: missing"),
+        ("budget a string", replaced(metrics, ("settings", "budget"), "20"),
+         'settings.budget: expected an integer, found a string, "20"'),
+        ("grids a number", replaced(metrics, ("settings", "grids"), 1),
+         "settings.grids: expected a boolean, found an integer, 1"),
+        ("falsification cut short", b'{"summary": {"groups": [', "not JSON"),
+    ]]
 
 
 class CorruptResults(unittest.TestCase):
