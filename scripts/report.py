@@ -651,7 +651,9 @@ def turbulence_tables(summary):
 
 
 def counted(names, one, many):
-    """"3 controllers (a, b, c)"."""
+    """"3 controllers (a, b, c)", "no controllers"."""
+    if not names:
+        return f"no {many}"
     return f"{len(names)} {one if len(names) == 1 else many} ({', '.join(names)})"
 
 
@@ -662,7 +664,7 @@ def falsification_settings(settings):
     falsifiers = [f.expect(TEXT) for f in settings.get("falsifiers", LIST)]
     first_seed = settings.get("first_seed", INTEGER, None)
     seeds = "" if first_seed is None else f" from seed {first_seed}"
-    grids = {True: "; and the grid of each problem that has one", False: "; no grids",
+    grids = {True: "; and each problem that has a grid swept over it", False: "; no grid swept",
              None: ""}[settings.get("grids", BOOLEAN, None)]
     return markup('<p class="note">The campaign: {}, {}, {}; {} repetitions of each search{}, '
                   "each of at most {} simulations{}.</p>",

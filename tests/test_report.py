@@ -132,8 +132,8 @@ class Report(unittest.TestCase):
         section = sections(self.page())["falsification"]
         self.assertIn("The campaign: 2 problems (noe_box, terrain), 2 controllers (feedback_only, "
                       "feedforward_feedback), 1 falsifier (random); 3 repetitions of each search "
-                      "from seed 0, each of at most 20 simulations; and the grid of each problem "
-                      "that has one.", section)
+                      "from seed 0, each of at most 20 simulations; and each problem that has a "
+                      "grid swept over it.", section)
         self.assertIn('<tr class="fail"><td>noe_box</td><td>feedback_only</td><td>random</td>'
                       "<td>3 of 3</td><td>1</td><td>-10.42</td><td>-98.9</td></tr>", section)
         self.assertIn('<tr class="known"><td>terrain</td><td>feedback_only</td><td>random</td>'
