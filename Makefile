@@ -187,7 +187,7 @@ falsify: build
 	$(GNUPLOT) paper_figures/falsification_rates.gp
 
 # ---- the report (docs/report.md): every figure, table and verdict on one page ----------------
-# Runs the target of each section whose results are missing (not bench or scoreboard), then
+# Runs the target of each section whose results are missing (not bench or falsify), then
 # writes $(BUILD)/report/index.html. REPORT_FLAGS=--no-run: only what is there, in seconds.
 REPORT_FLAGS ?=
 
