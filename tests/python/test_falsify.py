@@ -8,12 +8,8 @@ within about a simulation."""
 import copy
 import csv
 import json
-import os
-import resource
-import signal
 import subprocess
 import sys
-import textwrap
 import threading
 import time
 
@@ -21,6 +17,7 @@ import numpy as np
 import pytest
 
 import ctol
+from interrupted_child import interrupt_child
 from test_controller import PitchPd
 
 ROW_TYPES = {
@@ -265,30 +262,8 @@ CHILD = """
 """
 
 
-def cpu_seconds_of(pid):
-    with open(f"/proc/{pid}/stat") as stat:
-        fields = stat.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
 def test_ctrl_c_ends_a_search_within_about_a_simulation(problems):
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    reaped_before = usage.ru_utime + usage.ru_stime
-    child = subprocess.Popen([sys.executable, "-c", textwrap.dedent(CHILD),
-                              str(problems / "noe_gentle.json")],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             env=os.environ)
-    try:
-        assert child.stdout.readline() == "started\n"
-        time.sleep(1.0)
-        at_signal = cpu_seconds_of(child.pid)
-        child.send_signal(signal.SIGINT)
-        out, err = child.communicate(timeout=600)
-    finally:
-        child.kill()
-        child.wait()
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    after_signal = usage.ru_utime + usage.ru_stime - reaped_before - at_signal
+    out, err, returncode, after_signal = interrupt_child(CHILD, str(problems / "noe_gentle.json"))
     assert out == "KeyboardInterrupt\n", err[-2000:]
-    assert child.returncode == 0
+    assert returncode == 0
     assert after_signal < 3.0, f"{after_signal:.1f} s of CPU after the signal"

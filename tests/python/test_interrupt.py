@@ -2,18 +2,14 @@
 exception it is: a KeyboardInterrupt or SystemExit raised in a Python controller, and Ctrl-C
 (SIGINT) sent to a process whose board flies C++ methods or a Python controller."""
 
-import os
-import resource
-import signal
-import subprocess
 import sys
-import textwrap
 import time
 
 import pytest
 
 import ctol
 from conftest import short_scenario
+from interrupted_child import interrupt_child
 
 
 class RaisesAt(ctol.Controller):
@@ -85,38 +81,13 @@ CHILD = """
 """
 
 
-def cpu_seconds_of(pid):
-    """User + system CPU time of a live process, from /proc."""
-    with open(f"/proc/{pid}/stat") as stat:
-        fields = stat.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def children_cpu_seconds():
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_utime + usage.ru_stime
-
-
 # "Within about one cell" is counted in the child's CPU time after the signal, which a loaded
 # machine does not stretch as it does wall time: twenty boards take minutes of it, one cell of
 # the longest scenario about a second.
 @pytest.mark.parametrize("methods", ["cpp", "python_slow"])
 @pytest.mark.parametrize("threads", [1, 2])
 def test_ctrl_c_stops_a_board_within_about_a_cell(methods, threads):
-    reaped_before = children_cpu_seconds()
-    child = subprocess.Popen([sys.executable, "-c", textwrap.dedent(CHILD), methods, str(threads)],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             env=os.environ)
-    try:
-        assert child.stdout.readline() == "started\n"
-        time.sleep(1.0)
-        at_signal = cpu_seconds_of(child.pid)
-        child.send_signal(signal.SIGINT)
-        out, err = child.communicate(timeout=600)
-    finally:
-        child.kill()
-        child.wait()
-    after_signal = children_cpu_seconds() - reaped_before - at_signal
+    out, err, returncode, after_signal = interrupt_child(CHILD, methods, str(threads))
     assert out == "KeyboardInterrupt\n", err[-2000:]
-    assert child.returncode == 0
+    assert returncode == 0
     assert after_signal < 8.0, f"{after_signal:.1f} s of CPU after the signal"
