@@ -78,8 +78,8 @@ double number_at(const json& object, const std::string& path, const char* key, d
 
 std::size_t count_at(const json& value, const std::string& path, std::size_t low,
                      std::size_t high) {
-  const bool whole = value.is_number_unsigned() ||
-                     (value.is_number_integer() && value.get<std::int64_t>() >= 0);
+  const bool whole =
+      value.is_number_unsigned() || (value.is_number_integer() && value.get<std::int64_t>() >= 0);
   if (!whole || value.get<std::uint64_t>() < low || value.get<std::uint64_t>() > high) {
     refuse(path, fmt::format("must be a whole number in [{}, {}]", low, high));
   }
