@@ -1,5 +1,5 @@
 // `build/merge --out DIR SHARD_DIR...`: combines the folders of a sweep run in shards
-// (envelope, robustness, turbulence or scoreboard with --shard I/N) into the files one unsharded
+// (envelope, robustness, turbulence, ilc or scoreboard with --shard I/N) into the files one unsharded
 // run writes, byte for byte (the scoreboard's CPU times are those of the shard that ran each cell).
 // With --smoke it checks itself: a tiny envelope run whole and in two shards, merged.
 #include <filesystem>
@@ -18,6 +18,7 @@
 #include "ctol/results/result_folder.hpp"
 #include "ctol/scoreboard/scoreboard_study.hpp"
 #include "ctol/studies/envelope_study.hpp"
+#include "ctol/studies/ilc_study.hpp"
 #include "ctol/studies/robustness_study.hpp"
 #include "ctol/studies/turbulence_study.hpp"
 #include "ctol/sweep/sweep.hpp"
@@ -37,10 +38,12 @@ std::unique_ptr<SweepStudy> make_study(const std::string& name, const nlohmann::
   if (name == "turbulence") {
     return std::make_unique<TurbulenceStudy>(turbulence_settings_from_json(settings));
   }
+  if (name == "ilc") return std::make_unique<IlcStudy>(ilc_settings_from_json(settings));
   if (name == "scoreboard") return ScoreboardStudy::from_settings(settings);
   if (name == "falsification") return FalsificationCampaign::from_settings(settings);
   throw InputError(fmt::format(
-      "merge: unknown study '{}' (envelope, robustness, turbulence, scoreboard, falsification)",
+      "merge: unknown study '{}' (envelope, robustness, turbulence, ilc, scoreboard, "
+      "falsification)",
       name));
 }
 

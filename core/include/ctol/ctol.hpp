@@ -43,6 +43,7 @@
 #include "ctol/control/controller.hpp"
 #include "ctol/control/gain_fit.hpp"
 #include "ctol/control/integral_tracking_controller.hpp"
+#include "ctol/control/learning_update.hpp"
 #include "ctol/control/tracking_controller.hpp"
 
 #include "ctol/inversion/collocation_inversion.hpp"
@@ -51,6 +52,7 @@
 
 #include "ctol/controllers/controller_registry.hpp"
 #include "ctol/controllers/feedforward_reference.hpp"
+#include "ctol/controllers/iterative_learning.hpp"
 
 #include "ctol/simulation/integrator_registry.hpp"
 #include "ctol/simulation/ode_integrator.hpp"
@@ -79,6 +81,7 @@
 #include "ctol/sweep/sweep_study.hpp"
 
 #include "ctol/studies/envelope_study.hpp"
+#include "ctol/studies/ilc_study.hpp"
 #include "ctol/studies/preview_study.hpp"
 #include "ctol/studies/robustness_study.hpp"
 #include "ctol/studies/turbulence_study.hpp"

@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -23,6 +24,27 @@
 #include "ctol/model/trim.hpp"
 
 namespace ctol {
+
+// What one trial of a learning controller left: the tracking errors of a flight on the plant the
+// scenario flies, sampled on the scenario's output grid.
+struct TrialFlight {
+  double start_s = 0.0;        // the first sample's time
+  double output_step_s = 0.0;  // the grid's step
+  double end_s = 0.0;          // the scenario's end: the grid has samples up to it
+  // X - X_c and Z - Z_c (m) at start_s + k output_step_s, k = 0, 1, ...: to the end, or to the
+  // failure of a flight that stopped early.
+  std::vector<double> error_x_m;
+  std::vector<double> error_z_m;
+  std::optional<std::string> failure;  // why it stopped early (diverged, no physical controls)
+  double failed_at_s = 0.0;
+  // With limited actuators: whether every evaluation asked for controls within the limits.
+  std::optional<bool> within_limits;
+};
+
+// Flies `controller` once on the scenario's plant (the flown aircraft, its actuators and its
+// wind), from the scenario's start, for its duration, with its integrator. Throws what the start
+// throws (an exact start's InversionError); a failure of the flight is data (TrialFlight).
+using TrialRunner = std::function<TrialFlight(const Controller& controller)>;
 
 // What a controller is designed with: the scenario's design model and command, and what the
 // scenario knows of the flight.
@@ -39,6 +61,10 @@ struct DesignContext {
   // computes it with `inversion`.
   std::shared_ptr<const BoundedPitchReference> feedforward{};
   InversionOptions inversion{};
+  // Flies a trial on the plant the scenario flies, for a controller that learns from trials
+  // (iterative_learning). Set by the scenario layer's design_context(); empty where no plant is
+  // known (a context made in code), and a controller that needs it refuses with a DesignError.
+  TrialRunner fly_trial{};
 };
 
 struct ControllerType {
