@@ -129,6 +129,7 @@ IlcStudySettings ilc_smoke_settings() {
   s.sigmas = {0.10};
   s.samples = 1;
   s.trials = 2;
+  s.noe.height_m = 50.0;
   s.noe.duration_s = 20.0;
   return s;
 }

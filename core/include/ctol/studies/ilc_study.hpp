@@ -38,7 +38,7 @@ struct IlcStudySettings {
   ActuatorLimits limits = dc8_actuator_limits();
 };
 
-IlcStudySettings ilc_smoke_settings();  // 1 sample of 10 %, 2 trials, a 20 s NOE
+IlcStudySettings ilc_smoke_settings();  // 1 sample of 10 %, 2 trials, a 50 m, 20 s NOE
 nlohmann::json to_json(const IlcStudySettings& settings);
 IlcStudySettings ilc_settings_from_json(const nlohmann::json& document);
 
