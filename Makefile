@@ -174,6 +174,13 @@ turbulence: build
 	$(BUILD)/turbulence
 	$(GNUPLOT) paper_figures/turbulence.gp
 
+# Iterative learning control against the trial number (docs/iterative-learning.md): data, figure
+# and table.
+.PHONY: ilc
+ilc: build
+	$(BUILD)/ilc
+	$(GNUPLOT) paper_figures/ilc.gp
+
 # Falsification (docs/falsification.md): every problem of scenarios/falsification/ x every
 # controller but the preview one x every falsifier, repeated from seeds, and the brute-force
 # grids; results in $(RESULTS)/falsification, then the figures. FALSIFY_FLAGS pass options on,

@@ -28,27 +28,27 @@ void print_summary(const json& summary) {
   const std::size_t N = summary["trials"].get<std::size_t>();
   for (const auto& [m, starts] : summary["nominal"].items()) {
     for (const auto& [start, e] : starts.items()) {
-      fmt::print("  nominal  {:<8} from {:<16} stable inversion {} m; trial 0 {} m, 1 {} m, {} {} m; "
-                 "within 1.1x from trial {}\n",
-                 m, start, metres(e["stable_inversion_max_total_error_m"]),
-                 metres(e["max_total_error_m"][0]),
-                 metres(e["max_total_error_m"][std::min<std::size_t>(1, N)]), N,
-                 metres(e["max_total_error_m"][N]),
-                 e["first_trial_within_1_1x"].is_null()
-                     ? std::string("-")
-                     : std::to_string(e["first_trial_within_1_1x"].get<std::size_t>()));
+      fmt::print(
+          "  nominal  {:<8} from {:<16} stable inversion {} m; trial 0 {} m, 1 {} m, {} {} m; "
+          "within 1.1x from trial {}\n",
+          m, start, metres(e["stable_inversion_max_total_error_m"]),
+          metres(e["max_total_error_m"][0]),
+          metres(e["max_total_error_m"][std::min<std::size_t>(1, N)]), N,
+          metres(e["max_total_error_m"][N]),
+          e["first_trial_within_1_1x"].is_null()
+              ? std::string("-")
+              : std::to_string(e["first_trial_within_1_1x"].get<std::size_t>()));
     }
   }
   for (const json& e : summary["per_sigma"]) {
     const json& last = e["per_trial"][N];
-    fmt::print("  sigma {:>3.0f}% {:<8} from {:<16} stable inversion p50 {} m; trial {} p50 {} m, "
-               "ratio p50 {}, max {}\n",
-               100.0 * e["sigma"].get<double>(), e["actuators"].get<std::string>(),
-               e["start"].get<std::string>(),
-               metres(e["stable_inversion_max_total_error_m"]["p50"]), N,
-               metres(last["max_total_error_m"]["p50"]),
-               metres(last["ratio_to_stable_inversion"]["p50"]),
-               metres(last["ratio_to_stable_inversion"]["max"]));
+    fmt::print(
+        "  sigma {:>3.0f}% {:<8} from {:<16} stable inversion p50 {} m; trial {} p50 {} m, "
+        "ratio p50 {}, max {}\n",
+        100.0 * e["sigma"].get<double>(), e["actuators"].get<std::string>(),
+        e["start"].get<std::string>(), metres(e["stable_inversion_max_total_error_m"]["p50"]), N,
+        metres(last["max_total_error_m"]["p50"]), metres(last["ratio_to_stable_inversion"]["p50"]),
+        metres(last["ratio_to_stable_inversion"]["max"]));
   }
 }
 
@@ -108,7 +108,8 @@ Choice choose(const CLI::App& app, const CommandLine& line) {
   choice.settings = settings_of(app, line);
   const std::size_t cases = case_count(choice.settings);
   if (app.count("--only-case") > 0) {
-    choice.only_case = static_cast<std::size_t>(parse_count(line.only_case_text, 0, cases - 1, "case"));
+    choice.only_case =
+        static_cast<std::size_t>(parse_count(line.only_case_text, 0, cases - 1, "case"));
   } else {
     check_sweep_size(cases, line.sweep.shard);
   }

@@ -1,7 +1,7 @@
 // `build/merge --out DIR SHARD_DIR...`: combines the folders of a sweep run in shards
-// (envelope, robustness, turbulence, ilc or scoreboard with --shard I/N) into the files one unsharded
-// run writes, byte for byte (the scoreboard's CPU times are those of the shard that ran each cell).
-// With --smoke it checks itself: a tiny envelope run whole and in two shards, merged.
+// (envelope, robustness, turbulence, ilc or scoreboard with --shard I/N) into the files one
+// unsharded run writes, byte for byte (the scoreboard's CPU times are those of the shard that ran
+// each cell). With --smoke it checks itself: a tiny envelope run whole and in two shards, merged.
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -41,10 +41,10 @@ std::unique_ptr<SweepStudy> make_study(const std::string& name, const nlohmann::
   if (name == "ilc") return std::make_unique<IlcStudy>(ilc_settings_from_json(settings));
   if (name == "scoreboard") return ScoreboardStudy::from_settings(settings);
   if (name == "falsification") return FalsificationCampaign::from_settings(settings);
-  throw InputError(fmt::format(
-      "merge: unknown study '{}' (envelope, robustness, turbulence, ilc, scoreboard, "
-      "falsification)",
-      name));
+  throw InputError(
+      fmt::format("merge: unknown study '{}' (envelope, robustness, turbulence, ilc, scoreboard, "
+                  "falsification)",
+                  name));
 }
 
 // A file's bytes; metrics.json's without its provenance block, which names each run.

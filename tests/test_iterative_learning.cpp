@@ -64,9 +64,8 @@ Flight fly_method(const Scenario& scenario, const std::string& method, const jso
 TEST_CASE("learning update: the held model of x' = -a x + u is exp(-a h) and (1 - exp(-a h))/a",
           "[iterative_learning]") {
   const double a = 2.5, h = 0.2;
-  const LearningModel m =
-      discretise(Eigen::MatrixXd::Constant(1, 1, -a), Eigen::MatrixXd::Ones(1, 1),
-                 Eigen::MatrixXd::Ones(1, 1), h);
+  const LearningModel m = discretise(Eigen::MatrixXd::Constant(1, 1, -a),
+                                     Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1), h);
   CHECK(m.Phi(0, 0) == Approx(std::exp(-a * h)).epsilon(1e-14));
   CHECK(m.Gamma(0, 0) == Approx((1.0 - std::exp(-a * h)) / a).epsilon(1e-14));
   CHECK_THROWS_AS(discretise(Eigen::MatrixXd::Ones(2, 2), Eigen::MatrixXd::Ones(1, 1),
@@ -146,9 +145,10 @@ TEST_CASE("learning update: on an exact model without Q the error falls to zero,
   CHECK(last <= 1e-6 * e0.norm());
 }
 
-TEST_CASE("learning update: with Q, S and a wrong model the iteration converges to its known "
-          "fixed point",
-          "[iterative_learning]") {
+TEST_CASE(
+    "learning update: with Q, S and a wrong model the iteration converges to its known "
+    "fixed point",
+    "[iterative_learning]") {
   // Learned on one model, flown on another (20 % more gain, another pole): the fixed point of
   // u <- Q (u - H^-1 (G' W e(u) + S u)), e(u) = e_0 + G_true u, H = G' W G + R + S, is
   // u* = -(I - Q (I - H^-1 (G' W G_true + S)))^-1 Q H^-1 G' W e_0.
@@ -177,8 +177,9 @@ TEST_CASE("learning update: with Q, S and a wrong model the iteration converges 
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(N, N);
   const Eigen::MatrixXd H = G.transpose() * G + (r + s) * I;
   const Eigen::MatrixXd Hinv = H.inverse();
-  const Eigen::VectorXd fixed =
-      -(I - Q * (I - Hinv * (G.transpose() * Gt + s * I))).lu().solve(Q * Hinv * G.transpose() * e0);
+  const Eigen::VectorXd fixed = -(I - Q * (I - Hinv * (G.transpose() * Gt + s * I)))
+                                     .lu()
+                                     .solve(Q * Hinv * G.transpose() * e0);
   CHECK((u - fixed).norm() <= 1e-8 * fixed.norm());
   CHECK((e0 + Gt * u).norm() < 0.2 * e0.norm());  // and it has learned most of the error
 }
@@ -188,7 +189,8 @@ TEST_CASE("learning update: the Q filter has no phase, passes what is slow and h
   const double h = 0.01, fc = 2.0;
   const std::size_t n = 4000;
   const std::vector<double> constant(n, 3.25);
-  for (const double v : zero_phase_lowpass(constant, fc, h)) CHECK(v == Approx(3.25).epsilon(1e-12));
+  for (const double v : zero_phase_lowpass(constant, fc, h))
+    CHECK(v == Approx(3.25).epsilon(1e-12));
   // A sine: its amplitude in the middle times |H|^2 = 1 / (1 + (f/fc)^4) of the prewarped
   // Butterworth, no shift.
   for (const double f : {0.2, 2.0, 6.0}) {
@@ -217,10 +219,13 @@ TEST_CASE("learning update: the learned signal passes its points and is C2 betwe
   std::vector<double> values;
   for (int k = 0; k < 50; ++k) values.push_back(std::sin(0.3 * k) + 0.01 * k * k);
   const SampledSignal u(1.0, 0.1, values);
-  for (int k = 0; k < 50; ++k) CHECK(u.at(1.0 + (k + 0.5) * 0.1) == Approx(values[k]).margin(1e-12));
+  for (int k = 0; k < 50; ++k)
+    CHECK(u.at(1.0 + (k + 0.5) * 0.1) == Approx(values[k]).margin(1e-12));
   // Second differences across a point and inside an interval agree (no jump of u'').
   const double d = 1e-4;
-  const auto second = [&](double t) { return (u.at(t + d) - 2.0 * u.at(t) + u.at(t - d)) / (d * d); };
+  const auto second = [&](double t) {
+    return (u.at(t + d) - 2.0 * u.at(t) + u.at(t - d)) / (d * d);
+  };
   for (int k = 2; k < 48; ++k) {
     const double t = 1.0 + (k + 0.5) * 0.1;
     CHECK(second(t - 1e-3) == Approx(second(t + 1e-3)).margin(0.1));
@@ -248,9 +253,10 @@ TEST_CASE("iterative learning: trial 0 is the paper's feedforward_feedback run, 
   CHECK(max_error_of(paper) == max_error_of(trial0));
 }
 
-TEST_CASE("iterative learning: on the nominal aircraft from the trim it reaches 1.1x the stable "
-          "inversion's error within 10 trials",
-          "[iterative_learning]") {
+TEST_CASE(
+    "iterative learning: on the nominal aircraft from the trim it reaches 1.1x the stable "
+    "inversion's error within 10 trials",
+    "[iterative_learning]") {
   const Scenario fig6 = read_scenario_file(kScenarios / "fig6.json");
   const double stable_inversion = max_error_of(fly_method(fig6, "feedforward_feedback", {}));
   const LearningOutcome outcome = learn_feedforward(design_context(fig6), [] {
@@ -287,7 +293,8 @@ TEST_CASE("iterative learning: on a perturbed aircraft it goes far below the sta
   CHECK(max_error_of(fly_method(s, "iterative_learning", {{"trials", 1}})) < stable_inversion);
 }
 
-TEST_CASE("iterative learning: no plant, bad parameters and a trial that fails", "[iterative_learning]") {
+TEST_CASE("iterative learning: no plant, bad parameters and a trial that fails",
+          "[iterative_learning]") {
   const Scenario fig6 = read_scenario_file(kScenarios / "fig6.json");
   DesignContext in_code = design_context(fig6);
   in_code.fly_trial = nullptr;

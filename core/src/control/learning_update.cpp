@@ -4,9 +4,9 @@
 #include <cmath>
 #include <numbers>
 
+#include <fmt/format.h>
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "ctol/foundation/errors.hpp"
@@ -76,8 +76,8 @@ Eigen::MatrixXd lifted_response(const LearningModel& model, std::size_t steps) {
     markov.push_back(model.C * power);
     power = model.Phi * power;
   }
-  for (Eigen::Index i = 1; i <= N; ++i) {     // output sample
-    for (Eigen::Index j = 0; j < i; ++j) {    // input held over [t_j, t_j+1)
+  for (Eigen::Index i = 1; i <= N; ++i) {   // output sample
+    for (Eigen::Index j = 0; j < i; ++j) {  // input held over [t_j, t_j+1)
       G.block(p * (i - 1), m * j, p, m) = markov[static_cast<std::size_t>(i - j - 1)];
     }
   }
@@ -86,7 +86,11 @@ Eigen::MatrixXd lifted_response(const LearningModel& model, std::size_t steps) {
 
 NormOptimalUpdate::NormOptimalUpdate(LearningModel model, std::size_t steps, Eigen::MatrixXd W,
                                      Eigen::MatrixXd R, Eigen::MatrixXd S)
-    : model_(std::move(model)), steps_(steps), W_(std::move(W)), R_(std::move(R)), S_(std::move(S)) {
+    : model_(std::move(model)),
+      steps_(steps),
+      W_(std::move(W)),
+      R_(std::move(R)),
+      S_(std::move(S)) {
   const Eigen::Index n = model_.Phi.rows(), m = model_.Gamma.cols(), p = model_.C.rows();
   if (steps_ == 0) throw InputError("norm-optimal update: the horizon has no step");
   if (model_.Phi.cols() != n || model_.Gamma.rows() != n || model_.C.cols() != n) {
@@ -164,9 +168,10 @@ std::vector<double> zero_phase_lowpass(std::span<const double> signal, double cu
   }
   const double nyquist = 0.5 / step_s;
   if (!(cutoff_hz > 0.0) || !(cutoff_hz < nyquist)) {
-    throw InputError(fmt::format("Q filter: the cutoff {} Hz must lie in (0, {}) Hz, the "
-                                 "Nyquist frequency of the {} s step",
-                                 cutoff_hz, nyquist, step_s));
+    throw InputError(
+        fmt::format("Q filter: the cutoff {} Hz must lie in (0, {}) Hz, the "
+                    "Nyquist frequency of the {} s step",
+                    cutoff_hz, nyquist, step_s));
   }
   const std::size_t n = signal.size();
   if (n < 2) return {signal.begin(), signal.end()};
@@ -177,8 +182,8 @@ std::vector<double> zero_phase_lowpass(std::span<const double> signal, double cu
   const double a1 = 2.0 * (K * K - 1.0) * norm;
   const double a2 = (1.0 - std::numbers::sqrt2 * K + K * K) * norm;
   // Odd reflection over ten time constants 1/(2 pi fc) of the filter (at most the signal).
-  const auto time_constants = static_cast<std::size_t>(
-      std::ceil(10.0 / (2.0 * std::numbers::pi * cutoff_hz * step_s)));
+  const auto time_constants =
+      static_cast<std::size_t>(std::ceil(10.0 / (2.0 * std::numbers::pi * cutoff_hz * step_s)));
   const std::size_t pad = std::min(n - 1, std::max<std::size_t>(time_constants, 6));
   std::vector<double> x;
   x.reserve(n + 2 * pad);
@@ -222,8 +227,7 @@ SampledSignal::SampledSignal(double t0_s, double step_s, std::vector<double> val
   const std::size_t inner = n - 2;
   std::vector<double> c(inner), d(inner);
   for (std::size_t i = 0; i < inner; ++i) {
-    const double rhs =
-        6.0 * (values_[i + 2] - 2.0 * values_[i + 1] + values_[i]) / (h_ * h_);
+    const double rhs = 6.0 * (values_[i + 2] - 2.0 * values_[i + 1] + values_[i]) / (h_ * h_);
     const double diagonal = 4.0 - (i > 0 ? c[i - 1] : 0.0);
     c[i] = 1.0 / diagonal;
     d[i] = (rhs - (i > 0 ? d[i - 1] : 0.0)) / diagonal;

@@ -53,9 +53,10 @@ nlohmann::json to_json(const LearningSettings& s) {
           {"input_norm_weight", s.input_norm_weight},
           {"x_error_weight", s.x_error_weight},
           {"z_error_weight", s.z_error_weight},
-          {"update", "norm-optimal with an input penalty on the design model's linearisation (x "
-                     "loop (25), (24) closed by (26)), Q zero-phase Butterworth (2nd order, "
-                     "forward and backward)"}};
+          {"update",
+           "norm-optimal with an input penalty on the design model's linearisation (x "
+           "loop (25), (24) closed by (26)), Q zero-phase Butterworth (2nd order, "
+           "forward and backward)"}};
 }
 
 // The grid of the trials: the first trial's. Every trial flies the same scenario, so the same
@@ -160,7 +161,7 @@ LearningSettings learning_settings_from(const nlohmann::json& p) {
   }
   s.trials = static_cast<std::size_t>(trials);
   s.start = p["start"].get<std::string>() == "trim" ? LearningStart::trim
-                                                     : LearningStart::stable_inversion;
+                                                    : LearningStart::stable_inversion;
   s.q_cutoff_hz = p["q_cutoff_hz"].get<double>();
   s.input_weight = p["input_weight"].get<double>();
   s.input_norm_weight = p["input_norm_weight"].get<double>();
@@ -221,8 +222,8 @@ LearningOutcome learn_feedforward(const DesignContext& c, const LearningSettings
     const TrialFlight flight = c.fly_trial(*controller);
     outcome.trials.push_back(learning_trial(j, flight, *controller));
     if (flight.failure) {
-      outcome.stopped = fmt::format("trial {} stopped at {:.2f} s: {}", j, flight.failed_at_s,
-                                    *flight.failure);
+      outcome.stopped =
+          fmt::format("trial {} stopped at {:.2f} s: {}", j, flight.failed_at_s, *flight.failure);
       break;
     }
     kept_x = controller->correction_x();
@@ -243,9 +244,9 @@ LearningOutcome learn_feedforward(const DesignContext& c, const LearningSettings
     }
     const std::size_t samples = grid->steps + 1;
     if (flight.error_x_m.size() != samples || flight.error_z_m.size() != samples) {
-      throw DesignError(fmt::format(
-          "iterative_learning: trial {} has {} samples where the first had {}", j,
-          flight.error_x_m.size(), samples));
+      throw DesignError(
+          fmt::format("iterative_learning: trial {} has {} samples where the first had {}", j,
+                      flight.error_x_m.size(), samples));
     }
     Eigen::MatrixXd error(2, static_cast<Eigen::Index>(samples));
     for (std::size_t k = 0; k < samples; ++k) {
@@ -271,7 +272,7 @@ LearningOutcome learn_feedforward(const DesignContext& c, const LearningSettings
     controller = with_corrections(*controller, next[0], next[1], nullptr);
   }
   // Stopped at trial j: the controller flies again the corrections of trial j - 1 (or none).
-  outcome.next_trial = !outcome.stopped          ? outcome.trials.size()
+  outcome.next_trial = !outcome.stopped             ? outcome.trials.size()
                        : outcome.trials.size() >= 2 ? outcome.trials.size() - 2
                                                     : 0;
   nlohmann::json learning = to_json(s);
@@ -284,9 +285,9 @@ LearningOutcome learn_feedforward(const DesignContext& c, const LearningSettings
     outcome.controller = with_corrections(*controller, kept_x, kept_z,
                                           std::make_shared<const nlohmann::json>(learning));
   } else {
-    outcome.controller = with_corrections(*controller, controller->correction_x(),
-                                          controller->correction_z(),
-                                          std::make_shared<const nlohmann::json>(learning));
+    outcome.controller =
+        with_corrections(*controller, controller->correction_x(), controller->correction_z(),
+                         std::make_shared<const nlohmann::json>(learning));
   }
   return outcome;
 }

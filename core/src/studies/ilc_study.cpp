@@ -55,13 +55,15 @@ void check(const IlcStudySettings& s) {
     }
   }
   if (s.samples > r.samples) {
-    throw InputError(fmt::format("ilc: at most the robustness study's {} samples per sigma",
-                                 r.samples));
+    throw InputError(
+        fmt::format("ilc: at most the robustness study's {} samples per sigma", r.samples));
   }
-  if (s.trials > kMaxIlcTrials) throw InputError(fmt::format("ilc: at most {} trials", kMaxIlcTrials));
+  if (s.trials > kMaxIlcTrials)
+    throw InputError(fmt::format("ilc: at most {} trials", kMaxIlcTrials));
   if (!(s.q_cutoff_hz > 0.0) || !(s.input_weight > 0.0) || !(s.input_norm_weight >= 0.0)) {
-    throw InputError("ilc: the Q cutoff and the input weight must be positive, the input norm "
-                     "weight not negative");
+    throw InputError(
+        "ilc: the Q cutoff and the input weight must be positive, the input norm "
+        "weight not negative");
   }
   if (!(s.noe.duration_s > 0.0) || !(s.noe.speed_mps > 0.0)) {
     throw InputError("ilc: the NOE needs a positive duration and speed");
@@ -186,7 +188,8 @@ IlcStudy::IlcStudy(IlcStudySettings settings) : settings_(std::move(settings)) {
   // One feedforward on the nominal design model, shared by every case.
   Scenario nominal = scenario_in_code("ilc", settings_.aircraft, "nominal aircraft", command_,
                                       settings_.noe.duration_s);
-  feedforward_ = feedforward_reference(design_model(nominal), command_, design_airspeed_mps(nominal));
+  feedforward_ =
+      feedforward_reference(design_model(nominal), command_, design_airspeed_mps(nominal));
   const RobustnessSettings draw = robustness_draw(settings_);
   const RobustnessStudy robustness(draw);
   aircraft_.push_back(settings_.aircraft);
@@ -236,8 +239,8 @@ json IlcStudy::compute_row(std::size_t index) const {
   Scenario scenario = scenario_in_code("ilc", settings_.aircraft, "nominal aircraft", command_,
                                        settings_.noe.duration_s);
   scenario.flown_aircraft = aircraft_[a];
-  scenario.flown_aircraft_source = a == 0 ? "nominal aircraft"
-                                          : fmt::format("robustness case {}", robustness_cases_[a]);
+  scenario.flown_aircraft_source =
+      a == 0 ? "nominal aircraft" : fmt::format("robustness case {}", robustness_cases_[a]);
   scenario.initial_state = InitialStateKind::trim;
   scenario.actuators = {.mode = m == 0 ? ActuatorMode::ideal : ActuatorMode::limited,
                         .limits = settings_.limits,
@@ -295,8 +298,8 @@ std::string IlcStudy::table(const std::vector<json>& rows) const {
        "max_abs_correction_x_g", "max_abs_correction_z_g", "failed_at_s", "within_limits",
        "stable_inversion_max_total_error_m"});
   for (const json& row : rows) {
-    const auto key = std::pair{row.at("aircraft").get<std::size_t>(),
-                               row.at("actuators").get<std::string>()};
+    const auto key =
+        std::pair{row.at("aircraft").get<std::size_t>(), row.at("actuators").get<std::string>()};
     const double si = reference.contains(key) ? reference.at(key) : kNaN;
     const std::vector<std::string> head = {
         std::to_string(row.at("index").get<std::size_t>()),
@@ -310,9 +313,9 @@ std::string IlcStudy::table(const std::vector<json>& rows) const {
     for (const json& t : row.at("trials")) {
       std::vector<std::string> fields = head;
       fields.push_back(std::to_string(t.at("trial").get<std::size_t>()));
-      for (const char* key : {"max_total_error_m", "rms_total_error_m", "max_abs_ex_m",
-                              "max_abs_ez_m", "max_abs_correction_x_g", "max_abs_correction_z_g",
-                              "failed_at_s"}) {
+      for (const char* key :
+           {"max_total_error_m", "rms_total_error_m", "max_abs_ex_m", "max_abs_ez_m",
+            "max_abs_correction_x_g", "max_abs_correction_z_g", "failed_at_s"}) {
         fields.push_back(study::csv_number(number_at(t, key)));
       }
       fields.push_back(study::csv_flag(t.at("within_limits")));
@@ -358,7 +361,8 @@ json IlcStudy::summary(const std::vector<json>& rows) const {
             {"max_total_error_m", per_trial},
             {"first_trial_within_1_1x", first_trial(e, 1.1 * si, false, 0)},
             {"first_trial_below", first_trial(e, si, true, 1)},
-            {"within_limits", [&] {
+            {"within_limits",
+             [&] {
                json w = json::array();
                for (const double x : within.at({0, m, s})) {
                  w.push_back(std::isnan(x) ? json(nullptr) : json(x == 1.0));
@@ -410,20 +414,19 @@ json IlcStudy::summary(const std::vector<json>& rows) const {
                {"fraction_within_limits",
                 watched[j] > 0.0 ? json(within_count[j] / watched[j]) : json(nullptr)}});
         }
-        document["per_sigma"].push_back(
-            {{"sigma", sigma},
-             {"actuators", m},
-             {"start", s},
-             {"samples", si_values.size()},
-             {"stable_inversion_max_total_error_m",
-              {{"p50", number_or_null(percentile(si_values, 0.5))},
-               {"p90", number_or_null(percentile(si_values, 0.9))},
-               {"max", number_or_null(percentile(si_values, 1.0))}}},
-             {"per_trial", per_trial},
-             {"trials_to_below_stable_inversion",
-              {{"p50", number_or_null(percentile(to_below, 0.5))},
-               {"max", number_or_null(percentile(to_below, 1.0))},
-               {"never", never_below}}}});
+        document["per_sigma"].push_back({{"sigma", sigma},
+                                         {"actuators", m},
+                                         {"start", s},
+                                         {"samples", si_values.size()},
+                                         {"stable_inversion_max_total_error_m",
+                                          {{"p50", number_or_null(percentile(si_values, 0.5))},
+                                           {"p90", number_or_null(percentile(si_values, 0.9))},
+                                           {"max", number_or_null(percentile(si_values, 1.0))}}},
+                                         {"per_trial", per_trial},
+                                         {"trials_to_below_stable_inversion",
+                                          {{"p50", number_or_null(percentile(to_below, 0.5))},
+                                           {"max", number_or_null(percentile(to_below, 1.0))},
+                                           {"never", never_below}}}});
       }
     }
   }
@@ -433,10 +436,10 @@ json IlcStudy::summary(const std::vector<json>& rows) const {
 std::vector<std::pair<std::string, std::string>> IlcStudy::extra_files(
     const std::vector<json>& rows) const {
   const json s = summary(rows);
-  std::string curves = study::csv_line(
-      {"group", "actuators", "start", "trial", "p50_max_total_error_m", "p90_max_total_error_m",
-       "max_max_total_error_m", "p50_ratio_to_stable_inversion",
-       "p50_stable_inversion_max_total_error_m"});
+  std::string curves =
+      study::csv_line({"group", "actuators", "start", "trial", "p50_max_total_error_m",
+                       "p90_max_total_error_m", "max_max_total_error_m",
+                       "p50_ratio_to_stable_inversion", "p50_stable_inversion_max_total_error_m"});
   const auto field = [](const json& v) {
     return study::csv_number(v.is_null() ? kNaN : v.get<double>());
   };
@@ -448,8 +451,8 @@ std::vector<std::pair<std::string, std::string>> IlcStudy::extra_files(
         const json ratio = e[j].is_null() || si.is_null()
                                ? json(nullptr)
                                : json(e[j].get<double>() / si.get<double>());
-        curves += study::csv_line({"nominal", m, start, std::to_string(j), field(e[j]),
-                                   field(e[j]), field(e[j]), field(ratio), field(si)});
+        curves += study::csv_line({"nominal", m, start, std::to_string(j), field(e[j]), field(e[j]),
+                                   field(e[j]), field(ratio), field(si)});
       }
     }
   }
@@ -502,12 +505,11 @@ std::string IlcStudy::markdown(const json& s) const {
   for (const json& entry : s.at("per_sigma")) {
     out += fmt::format("| {:g} % | {} | {} | {} | {} |", 100.0 * entry.at("sigma").get<double>(),
                        entry.at("actuators").get<std::string>(),
-                       entry.at("start").get<std::string>(),
-                       entry.at("samples").get<std::size_t>(),
+                       entry.at("start").get<std::string>(), entry.at("samples").get<std::size_t>(),
                        text(entry.at("stable_inversion_max_total_error_m").at("p50"), "{:.4g}"));
     for (const std::size_t j : shown) {
-      out += fmt::format(" {} |",
-                         text(entry.at("per_trial")[j].at("max_total_error_m").at("p50"), "{:.4g}"));
+      out += fmt::format(
+          " {} |", text(entry.at("per_trial")[j].at("max_total_error_m").at("p50"), "{:.4g}"));
     }
     const json& last = entry.at("per_trial")[N].at("ratio_to_stable_inversion");
     const json& below = entry.at("trials_to_below_stable_inversion");
@@ -520,8 +522,9 @@ std::string IlcStudy::markdown(const json& s) const {
                        fraction(entry.at("per_trial")[0].at("fraction_within_limits")),
                        fraction(entry.at("per_trial")[N].at("fraction_within_limits")));
   }
-  out += "\nMedians over the samples (p50): a trial that failed counts as an infinite error. "
-         "Trial 0 from the stable inversion is feedforward_feedback's run.\n";
+  out +=
+      "\nMedians over the samples (p50): a trial that failed counts as an infinite error. "
+      "Trial 0 from the stable inversion is feedforward_feedback's run.\n";
   return out;
 }
 

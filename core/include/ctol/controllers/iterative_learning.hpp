@@ -30,10 +30,10 @@ const char* to_string(LearningStart start);
 struct LearningSettings {
   std::size_t trials = 10;  // N: trials 0..N-1 are flown in the design, the run is trial N
   LearningStart start = LearningStart::stable_inversion;
-  double q_cutoff_hz = 5.0;      // the Q filter's cutoff
-  double input_weight = 1e-4;    // R = r I (scaled units: s^4 per g^2 of correction, per sample)
+  double q_cutoff_hz = 5.0;         // the Q filter's cutoff
+  double input_weight = 1e-4;       // R = r I (scaled units: s^4 per g^2 of correction, per sample)
   double input_norm_weight = 1e-5;  // S = s I on the correction itself (same units)
-  double x_error_weight = 1.0;   // W = diag(w_x, w_z), per sample
+  double x_error_weight = 1.0;      // W = diag(w_x, w_z), per sample
   double z_error_weight = 1.0;
   FeedbackGains gains = printed_gains_with_feedforward();
 };
@@ -63,8 +63,8 @@ struct LearningOutcome {
   // Carries the corrections learned from `trials` (those of the last trial that flew to the end,
   // when one did not).
   std::unique_ptr<LearningTrackingController> controller;
-  std::vector<LearningTrial> trials;  // the trials flown in the design, 0..N-1 (fewer if stopped)
-  std::size_t next_trial = 0;         // the trial the controller flies
+  std::vector<LearningTrial> trials;   // the trials flown in the design, 0..N-1 (fewer if stopped)
+  std::size_t next_trial = 0;          // the trial the controller flies
   std::optional<std::string> stopped;  // why learning stopped before N trials
 };
 
