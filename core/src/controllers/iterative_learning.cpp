@@ -202,6 +202,97 @@ std::unique_ptr<LearningTrackingController> unlearned_controller(const DesignCon
       nullptr, nullptr, "iterative_learning");
 }
 
+namespace {
+
+using Signal = std::shared_ptr<const SampledSignal>;
+
+// The update between two trials on the grid of the first: u_{j+1} = Q (u_j + du_j).
+class TrialUpdate {
+ public:
+  TrialUpdate(const DesignContext& c, const LearningSettings& s, const TrialFlight& first)
+      : s_(s), g_(c.design_model.g), grid_(checked_grid(s, first)), update_(make_update(c, s)) {}
+
+  // The corrections of the next trial, from `flight` (trial `j`), flown with `x` and `z`.
+  std::pair<Signal, Signal> next(std::size_t j, const TrialFlight& flight, const Signal& x,
+                                 const Signal& z) const {
+    const Eigen::MatrixXd du = update_(errors_of(j, flight), inputs_of(x, z));
+    std::vector<Signal> next(2);
+    for (Eigen::Index channel = 0; channel < 2; ++channel) {
+      const Signal& now = channel == 0 ? x : z;
+      std::vector<double> values(grid_.steps);
+      for (std::size_t k = 0; k < grid_.steps; ++k) {
+        values[k] = (now ? now->values()[k] : 0.0) + du(channel, static_cast<Eigen::Index>(k));
+      }
+      next[static_cast<std::size_t>(channel)] =
+          signal_of(grid_, zero_phase_lowpass(values, s_.q_cutoff_hz, grid_.step_s));
+    }
+    return {next[0], next[1]};
+  }
+
+ private:
+  static Grid checked_grid(const LearningSettings& s, const TrialFlight& first) {
+    const Grid grid = grid_of(first);
+    if (!(s.q_cutoff_hz < 0.5 / grid.step_s)) {
+      throw ParameterError("parameters.q_cutoff_hz",
+                           fmt::format("{} Hz is not below the Nyquist frequency {} Hz of the "
+                                       "scenario's output step {} s",
+                                       s.q_cutoff_hz, 0.5 / grid.step_s, grid.step_s));
+    }
+    return grid;
+  }
+
+  NormOptimalUpdate make_update(const DesignContext& c, const LearningSettings& s) const {
+    const Eigen::Matrix2d W = Eigen::Vector2d(s.x_error_weight, s.z_error_weight).asDiagonal();
+    return {tracking_learning_model(nominal_system(c.design_model, c.airspeed_mps), s.gains,
+                                    grid_.step_s),
+            grid_.steps, W, s.input_weight * Eigen::Matrix2d::Identity(),
+            s.input_norm_weight * Eigen::Matrix2d::Identity()};
+  }
+
+  // The errors (e_x, e_z)/g of a trial, 2 x (steps + 1).
+  Eigen::MatrixXd errors_of(std::size_t j, const TrialFlight& flight) const {
+    const std::size_t samples = grid_.steps + 1;
+    if (flight.error_x_m.size() != samples || flight.error_z_m.size() != samples) {
+      throw DesignError(
+          fmt::format("iterative_learning: trial {} has {} samples where the first had {}", j,
+                      flight.error_x_m.size(), samples));
+    }
+    Eigen::MatrixXd error(2, static_cast<Eigen::Index>(samples));
+    for (std::size_t k = 0; k < samples; ++k) {
+      error(0, static_cast<Eigen::Index>(k)) = flight.error_x_m[k] / g_;
+      error(1, static_cast<Eigen::Index>(k)) = flight.error_z_m[k] / g_;
+    }
+    return error;
+  }
+
+  // The corrections a trial flew, 2 x steps (zero where there are none).
+  Eigen::MatrixXd inputs_of(const Signal& x, const Signal& z) const {
+    Eigen::MatrixXd input = Eigen::MatrixXd::Zero(2, static_cast<Eigen::Index>(grid_.steps));
+    for (std::size_t k = 0; k < grid_.steps; ++k) {
+      if (x) input(0, static_cast<Eigen::Index>(k)) = x->values()[k];
+      if (z) input(1, static_cast<Eigen::Index>(k)) = z->values()[k];
+    }
+    return input;
+  }
+
+  const LearningSettings& s_;
+  double g_;
+  Grid grid_;
+  NormOptimalUpdate update_;
+};
+
+// What the controller's parameters() say of its learning.
+nlohmann::json learning_record(const LearningSettings& s, const LearningOutcome& outcome) {
+  nlohmann::json learning = to_json(s);
+  learning["trials_flown"] = nlohmann::json::array();
+  for (const LearningTrial& t : outcome.trials) learning["trials_flown"].push_back(to_json(t));
+  learning["run_is_trial"] = outcome.next_trial;
+  learning["stopped"] = outcome.stopped ? nlohmann::json(*outcome.stopped) : nlohmann::json();
+  return learning;
+}
+
+}  // namespace
+
 LearningOutcome learn_feedforward(const DesignContext& c, const LearningSettings& s) {
   if (!c.fly_trial) {
     throw DesignError(
@@ -214,10 +305,8 @@ LearningOutcome learn_feedforward(const DesignContext& c, const LearningSettings
   LearningOutcome outcome;
   std::unique_ptr<LearningTrackingController> controller = unlearned_controller(c, s);
   // The corrections flown by the last trial that reached the end (none before the first).
-  std::shared_ptr<const SampledSignal> kept_x, kept_z;
-  std::optional<Grid> grid;
-  std::optional<NormOptimalUpdate> update;
-  const double g = c.design_model.g;
+  Signal kept_x, kept_z;
+  std::optional<TrialUpdate> update;
   for (std::size_t j = 0; j < s.trials; ++j) {
     const TrialFlight flight = c.fly_trial(*controller);
     outcome.trials.push_back(learning_trial(j, flight, *controller));
@@ -228,67 +317,19 @@ LearningOutcome learn_feedforward(const DesignContext& c, const LearningSettings
     }
     kept_x = controller->correction_x();
     kept_z = controller->correction_z();
-    if (!grid) {
-      grid = grid_of(flight);
-      if (!(s.q_cutoff_hz < 0.5 / grid->step_s)) {
-        throw ParameterError("parameters.q_cutoff_hz",
-                             fmt::format("{} Hz is not below the Nyquist frequency {} Hz of the "
-                                         "scenario's output step {} s",
-                                         s.q_cutoff_hz, 0.5 / grid->step_s, grid->step_s));
-      }
-      const Eigen::Matrix2d W = Eigen::Vector2d(s.x_error_weight, s.z_error_weight).asDiagonal();
-      update.emplace(tracking_learning_model(nominal_system(c.design_model, c.airspeed_mps),
-                                             s.gains, grid->step_s),
-                     grid->steps, W, s.input_weight * Eigen::Matrix2d::Identity(),
-                     s.input_norm_weight * Eigen::Matrix2d::Identity());
-    }
-    const std::size_t samples = grid->steps + 1;
-    if (flight.error_x_m.size() != samples || flight.error_z_m.size() != samples) {
-      throw DesignError(
-          fmt::format("iterative_learning: trial {} has {} samples where the first had {}", j,
-                      flight.error_x_m.size(), samples));
-    }
-    Eigen::MatrixXd error(2, static_cast<Eigen::Index>(samples));
-    for (std::size_t k = 0; k < samples; ++k) {
-      error(0, static_cast<Eigen::Index>(k)) = flight.error_x_m[k] / g;
-      error(1, static_cast<Eigen::Index>(k)) = flight.error_z_m[k] / g;
-    }
-    Eigen::MatrixXd input = Eigen::MatrixXd::Zero(2, static_cast<Eigen::Index>(grid->steps));
-    for (std::size_t k = 0; k < grid->steps; ++k) {
-      if (kept_x) input(0, static_cast<Eigen::Index>(k)) = kept_x->values()[k];
-      if (kept_z) input(1, static_cast<Eigen::Index>(k)) = kept_z->values()[k];
-    }
-    const Eigen::MatrixXd du = (*update)(error, input);
-    std::vector<std::shared_ptr<const SampledSignal>> next(2);
-    for (Eigen::Index channel = 0; channel < 2; ++channel) {
-      const std::shared_ptr<const SampledSignal>& now = channel == 0 ? kept_x : kept_z;
-      std::vector<double> values(grid->steps);
-      for (std::size_t k = 0; k < grid->steps; ++k) {
-        values[k] = (now ? now->values()[k] : 0.0) + du(channel, static_cast<Eigen::Index>(k));
-      }
-      next[static_cast<std::size_t>(channel)] =
-          signal_of(*grid, zero_phase_lowpass(values, s.q_cutoff_hz, grid->step_s));
-    }
-    controller = with_corrections(*controller, next[0], next[1], nullptr);
+    if (!update) update.emplace(c, s, flight);
+    const auto [x, z] = update->next(j, flight, kept_x, kept_z);
+    controller = with_corrections(*controller, x, z, nullptr);
   }
   // Stopped at trial j: the controller flies again the corrections of trial j - 1 (or none).
   outcome.next_trial = !outcome.stopped             ? outcome.trials.size()
                        : outcome.trials.size() >= 2 ? outcome.trials.size() - 2
                                                     : 0;
-  nlohmann::json learning = to_json(s);
-  learning["trials_flown"] = nlohmann::json::array();
-  for (const LearningTrial& t : outcome.trials) learning["trials_flown"].push_back(to_json(t));
-  learning["run_is_trial"] = outcome.next_trial;
-  learning["stopped"] = outcome.stopped ? nlohmann::json(*outcome.stopped) : nlohmann::json();
+  const auto learning = std::make_shared<const nlohmann::json>(learning_record(s, outcome));
   // A stop keeps the corrections of the last trial that reached the end.
-  if (outcome.stopped) {
-    outcome.controller = with_corrections(*controller, kept_x, kept_z,
-                                          std::make_shared<const nlohmann::json>(learning));
-  } else {
-    outcome.controller =
-        with_corrections(*controller, controller->correction_x(), controller->correction_z(),
-                         std::make_shared<const nlohmann::json>(learning));
-  }
+  outcome.controller = outcome.stopped ? with_corrections(*controller, kept_x, kept_z, learning)
+                                       : with_corrections(*controller, controller->correction_x(),
+                                                          controller->correction_z(), learning);
   return outcome;
 }
 

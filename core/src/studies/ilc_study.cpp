@@ -326,107 +326,125 @@ std::string IlcStudy::table(const std::vector<json>& rows) const {
   return out;
 }
 
-json IlcStudy::summary(const std::vector<json>& rows) const {
-  const std::size_t N = settings_.trials;
-  // Errors per (aircraft, actuators, start), and the stable inversion's per (aircraft, actuators).
-  std::map<std::tuple<std::size_t, std::string, std::string>, std::vector<double>> errors;
-  std::map<std::tuple<std::size_t, std::string, std::string>, std::vector<double>> within;
+namespace {
+
+using CaseKey = std::tuple<std::size_t, std::string, std::string>;  // aircraft, actuators, start
+
+// What the summary reads of the rows: per case the errors and within_limits per trial, per
+// aircraft and actuators the stable inversion's error, per aircraft its sigma.
+struct RowTables {
+  std::map<CaseKey, std::vector<double>> errors, within;
   std::map<std::pair<std::size_t, std::string>, double> reference;
   std::map<std::size_t, double> sigma_of;
   std::map<std::string, std::size_t> classes;
+};
+
+RowTables tables_of(const std::vector<json>& rows, std::size_t trials) {
+  RowTables t;
   for (const json& row : rows) {
     const auto a = row.at("aircraft").get<std::size_t>();
     const std::string m = row.at("actuators").get<std::string>();
     const std::string s = row.at("start").get<std::string>();
-    const std::vector<double> e = errors_of(row, N);
-    errors[{a, m, s}] = e;
-    within[{a, m, s}] = limits_of(row, N);
-    if (s == "stable_inversion") reference[{a, m}] = e[0];
-    sigma_of[a] = row.at("sigma").get<double>();
-    ++classes[row.at("class").get<std::string>()];
+    const std::vector<double> e = errors_of(row, trials);
+    t.errors[{a, m, s}] = e;
+    t.within[{a, m, s}] = limits_of(row, trials);
+    if (s == "stable_inversion") t.reference[{a, m}] = e[0];
+    t.sigma_of[a] = row.at("sigma").get<double>();
+    ++t.classes[row.at("class").get<std::string>()];
   }
-  json document = {{"cases", rows.size()}, {"trials", N}, {"classes", classes}};
+  return t;
+}
+
+json quantiles(const std::vector<double>& values, bool with_p90 = true) {
+  json q = {{"p50", number_or_null(percentile(values, 0.5))},
+            {"max", number_or_null(percentile(values, 1.0))}};
+  if (with_p90) q["p90"] = number_or_null(percentile(values, 0.9));
+  return q;
+}
+
+// The nominal aircraft's entry for actuators m and start s (null when the rows lack it).
+json nominal_entry(const RowTables& t, const std::string& m, const std::string& s,
+                   std::size_t trials) {
+  if (!t.errors.contains({0, m, s}) || !t.reference.contains({0, m})) return nullptr;
+  const std::vector<double>& e = t.errors.at({0, m, s});
+  const double si = t.reference.at({0, m});
+  json per_trial = json::array();
+  for (const double x : e) per_trial.push_back(number_or_null(std::isinf(x) ? kNaN : x));
+  json within = json::array();
+  for (const double x : t.within.at({0, m, s})) {
+    within.push_back(std::isnan(x) ? json(nullptr) : json(x == 1.0));
+  }
+  return {{"stable_inversion_max_total_error_m", number_or_null(si)},
+          {"max_total_error_m", per_trial},
+          {"first_trial_within_1_1x", first_trial(e, 1.1 * si, false, 0)},
+          {"first_trial_below", first_trial(e, si, true, 1)},
+          {"within_limits", within},
+          {"ratio_at_last_trial", number_or_null(e[trials] / si)}};
+}
+
+// The samples of `sigma` for actuators m and start s (null when the rows have none).
+json sigma_entry(const RowTables& t, double sigma, const std::string& m, const std::string& s,
+                 std::size_t trials) {
+  std::vector<std::vector<double>> e_by_trial(trials + 1), r_by_trial(trials + 1);
+  std::vector<double> within_count(trials + 1, 0.0), watched(trials + 1, 0.0);
+  std::vector<double> si_values, to_below;
+  std::size_t never_below = 0;
+  for (const auto& [a, sg] : t.sigma_of) {
+    if (sg != sigma || !t.errors.contains({a, m, s}) || !t.reference.contains({a, m})) continue;
+    const std::vector<double>& e = t.errors.at({a, m, s});
+    const std::vector<double>& w = t.within.at({a, m, s});
+    const double si = t.reference.at({a, m});
+    si_values.push_back(si);
+    for (std::size_t j = 0; j <= trials; ++j) {
+      e_by_trial[j].push_back(e[j]);
+      r_by_trial[j].push_back(std::isfinite(si) ? e[j] / si : kInf);
+      if (!std::isnan(w[j])) {
+        within_count[j] += w[j];
+        watched[j] += 1.0;
+      }
+    }
+    const json below = first_trial(e, si, true, 1);
+    if (below.is_null()) {
+      ++never_below;
+    } else {
+      to_below.push_back(below.get<double>());
+    }
+  }
+  if (si_values.empty()) return nullptr;  // a shard without these rows
+  json per_trial = json::array();
+  for (std::size_t j = 0; j <= trials; ++j) {
+    per_trial.push_back({{"trial", j},
+                         {"max_total_error_m", quantiles(e_by_trial[j])},
+                         {"ratio_to_stable_inversion", quantiles(r_by_trial[j])},
+                         {"fraction_within_limits",
+                          watched[j] > 0.0 ? json(within_count[j] / watched[j]) : json(nullptr)}});
+  }
+  json below = quantiles(to_below, false);
+  below["never"] = never_below;
+  return {{"sigma", sigma},
+          {"actuators", m},
+          {"start", s},
+          {"samples", si_values.size()},
+          {"stable_inversion_max_total_error_m", quantiles(si_values)},
+          {"per_trial", per_trial},
+          {"trials_to_below_stable_inversion", below}};
+}
+
+}  // namespace
+
+json IlcStudy::summary(const std::vector<json>& rows) const {
+  const std::size_t N = settings_.trials;
+  const RowTables t = tables_of(rows, N);
+  json document = {{"cases", rows.size()}, {"trials", N}, {"classes", t.classes}};
   document["nominal"] = json::object();
   document["per_sigma"] = json::array();
   for (const std::string& m : ilc_actuators()) {
     for (const std::string& s : ilc_starts()) {
-      // The nominal aircraft.
-      if (errors.contains({0, m, s}) && reference.contains({0, m})) {
-        const std::vector<double>& e = errors.at({0, m, s});
-        const double si = reference.at({0, m});
-        json per_trial = json::array();
-        for (const double x : e) per_trial.push_back(number_or_null(std::isinf(x) ? kNaN : x));
-        document["nominal"][m][s] = {
-            {"stable_inversion_max_total_error_m", number_or_null(si)},
-            {"max_total_error_m", per_trial},
-            {"first_trial_within_1_1x", first_trial(e, 1.1 * si, false, 0)},
-            {"first_trial_below", first_trial(e, si, true, 1)},
-            {"within_limits",
-             [&] {
-               json w = json::array();
-               for (const double x : within.at({0, m, s})) {
-                 w.push_back(std::isnan(x) ? json(nullptr) : json(x == 1.0));
-               }
-               return w;
-             }()},
-            {"ratio_at_last_trial", number_or_null(e[N] / si)}};
-      }
-      // Per sigma: the samples' errors and ratios per trial.
+      json nominal = nominal_entry(t, m, s, N);
+      if (!nominal.is_null()) document["nominal"][m][s] = std::move(nominal);
       for (const double sigma : settings_.sigmas) {
-        std::vector<std::vector<double>> e_by_trial(N + 1), r_by_trial(N + 1);
-        std::vector<double> within_count(N + 1, 0.0), watched(N + 1, 0.0);
-        std::vector<double> si_values, to_below;
-        std::size_t never_below = 0;
-        for (const auto& [a, sg] : sigma_of) {
-          if (sg != sigma || !errors.contains({a, m, s}) || !reference.contains({a, m})) continue;
-          const std::vector<double>& e = errors.at({a, m, s});
-          const double si = reference.at({a, m});
-          si_values.push_back(si);
-          for (std::size_t j = 0; j <= N; ++j) {
-            e_by_trial[j].push_back(e[j]);
-            r_by_trial[j].push_back(std::isfinite(si) ? e[j] / si : kInf);
-            const double w = within.at({a, m, s})[j];
-            if (!std::isnan(w)) {
-              within_count[j] += w;
-              watched[j] += 1.0;
-            }
-          }
-          const json below = first_trial(e, si, true, 1);
-          if (below.is_null()) {
-            ++never_below;
-          } else {
-            to_below.push_back(below.get<double>());
-          }
-        }
-        if (si_values.empty()) continue;  // a shard without these rows
-        json per_trial = json::array();
-        for (std::size_t j = 0; j <= N; ++j) {
-          per_trial.push_back(
-              {{"trial", j},
-               {"max_total_error_m",
-                {{"p50", number_or_null(percentile(e_by_trial[j], 0.5))},
-                 {"p90", number_or_null(percentile(e_by_trial[j], 0.9))},
-                 {"max", number_or_null(percentile(e_by_trial[j], 1.0))}}},
-               {"ratio_to_stable_inversion",
-                {{"p50", number_or_null(percentile(r_by_trial[j], 0.5))},
-                 {"p90", number_or_null(percentile(r_by_trial[j], 0.9))},
-                 {"max", number_or_null(percentile(r_by_trial[j], 1.0))}}},
-               {"fraction_within_limits",
-                watched[j] > 0.0 ? json(within_count[j] / watched[j]) : json(nullptr)}});
-        }
-        document["per_sigma"].push_back({{"sigma", sigma},
-                                         {"actuators", m},
-                                         {"start", s},
-                                         {"samples", si_values.size()},
-                                         {"stable_inversion_max_total_error_m",
-                                          {{"p50", number_or_null(percentile(si_values, 0.5))},
-                                           {"p90", number_or_null(percentile(si_values, 0.9))},
-                                           {"max", number_or_null(percentile(si_values, 1.0))}}},
-                                         {"per_trial", per_trial},
-                                         {"trials_to_below_stable_inversion",
-                                          {{"p50", number_or_null(percentile(to_below, 0.5))},
-                                           {"max", number_or_null(percentile(to_below, 1.0))},
-                                           {"never", never_below}}}});
+        json entry = sigma_entry(t, sigma, m, s, N);
+        if (!entry.is_null()) document["per_sigma"].push_back(std::move(entry));
       }
     }
   }
