@@ -379,6 +379,7 @@ if(MPI_CXX_FOUND)
   target_link_libraries(turbulence PRIVATE ctol_sweep_mpi)
   target_link_libraries(scoreboard PRIVATE ctol_sweep_mpi)
   target_link_libraries(falsify PRIVATE ctol_sweep_mpi)
+  target_link_libraries(ilc PRIVATE ctol_sweep_mpi)
   target_compile_definitions(ctol_test_objects PRIVATE CTOL_HAVE_MPI
                                                        CTOL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
