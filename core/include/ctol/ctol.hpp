@@ -4,6 +4,7 @@
 // MPI engine, which needs MPI and is not installed.
 #pragma once
 
+#include "ctol/foundation/cpu_time.hpp"
 #include "ctol/foundation/enum_names.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/foundation/exit_codes.hpp"

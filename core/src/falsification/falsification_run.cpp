@@ -1,6 +1,4 @@
 // One falsification run (falsify), its row, and the text of an input in results.csv.
-#include <time.h>
-
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -9,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/falsification/falsification_campaign.hpp"
+#include "ctol/foundation/cpu_time.hpp"
 #include "ctol/foundation/input_text.hpp"
 #include "ctol/results/results_io.hpp"
 
@@ -17,13 +16,6 @@ namespace ctol {
 namespace {
 
 using nlohmann::json;
-
-// CPU time of the calling thread: runs go side by side on the sweep's threads.
-double thread_cpu_seconds() {
-  timespec now{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
-}
 
 }  // namespace
 

@@ -1,6 +1,5 @@
 #include "ctol/scenario/flight.hpp"
 
-#include <ctime>
 #include <string>
 #include <utility>
 
@@ -8,24 +7,13 @@
 #include <nlohmann/json.hpp>
 
 #include "ctol/controllers/feedforward_reference.hpp"
+#include "ctol/foundation/cpu_time.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/model/control_transform.hpp"
 #include "ctol/reference/terrain_command.hpp"
 #include "ctol/scenario/design_context.hpp"
 
 namespace ctol {
-namespace {
-
-// CPU time of the calling thread: runs may go side by side, and the process's clock would count
-// the others'.
-double thread_cpu_seconds() {
-  timespec now{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
-}
-
-}  // namespace
-
 Specification run_specification(const Scenario& scenario) {
   const std::string where = fmt::format("scenario file '{}': spec", scenario.file.string());
   Specification spec = specification_from_json(*scenario.spec, where);

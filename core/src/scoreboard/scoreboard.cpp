@@ -13,6 +13,7 @@
 
 #include "ctol/analysis/flight_quantities.hpp"
 #include "ctol/controllers/feedforward_reference.hpp"
+#include "ctol/foundation/cpu_time.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/foundation/input_text.hpp"
 #include "ctol/foundation/parameters.hpp"
@@ -27,14 +28,6 @@ namespace ctol {
 namespace {
 
 constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
-
-// CPU time of the calling thread: the cells run side by side, so the process's clock would
-// count the others'.
-double thread_cpu_seconds() {
-  timespec now{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
-}
 
 }  // namespace
 
