@@ -313,10 +313,7 @@ const char* to_string(InversionMethod method) {
 }
 
 std::vector<std::string> inversion_method_names() {
-  std::vector<std::string> names;
-  for (const InversionMethod m : enum_values(kInversionMethodNames))
-    names.emplace_back(to_string(m));
-  return names;
+  return enum_name_list(kInversionMethodNames);
 }
 
 InversionMethod inversion_method_from_string(std::string_view name) {

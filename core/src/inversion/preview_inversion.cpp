@@ -139,9 +139,7 @@ const char* to_string(PreviewBlend blend) {
 }
 
 std::vector<std::string> preview_blend_names() {
-  std::vector<std::string> names;
-  for (const PreviewBlend b : enum_values(kPreviewBlendNames)) names.emplace_back(to_string(b));
-  return names;
+  return enum_name_list(kPreviewBlendNames);
 }
 
 PreviewBlend preview_blend_from_string(std::string_view text) {

@@ -49,16 +49,22 @@ std::vector<Enum> enum_values(const EnumNames<Enum, N>& names) {
   return values;
 }
 
+// Every name, in the table's order.
+template <class Enum, std::size_t N>
+std::vector<std::string> enum_name_list(const EnumNames<Enum, N>& names) {
+  std::vector<std::string> list;
+  list.reserve(N);
+  for (const auto& entry : names) list.emplace_back(entry.second);
+  return list;
+}
+
 // The value named `name`; UnknownNameError ("unknown KIND 'NAME' (known: a, b, c)") otherwise.
 template <class Enum, std::size_t N>
 Enum enum_from_name(const EnumNames<Enum, N>& names, std::string_view name, std::string kind) {
   for (const auto& [value, value_name] : names) {
     if (name == value_name) return value;
   }
-  std::vector<std::string> known;
-  known.reserve(N);
-  for (const auto& entry : names) known.emplace_back(entry.second);
-  throw UnknownNameError(std::move(kind), std::string(name), std::move(known));
+  throw UnknownNameError(std::move(kind), std::string(name), enum_name_list(names));
 }
 
 }  // namespace ctol
