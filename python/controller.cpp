@@ -134,7 +134,8 @@ Controls controls_of(const py::object& result, double t) {
 
 class PythonControllerTrampoline final : public PythonController {
  public:
-  ControllerOutput output(double t, const Measurement& plant) const override {
+  // Python's output(t, plant) reads the command from self.command, as it always could.
+  ControllerOutput output(double t, const Measurement& plant, const CommandPoint&) const override {
     check_no_interrupt("output", t);
     const py::gil_scoped_acquire gil;
     const py::function method =
@@ -198,9 +199,10 @@ class FlownPythonController final : public Controller {
   std::string name() const override { return controller_->name(); }
   nlohmann::json parameters() const override { return controller_->parameters(); }
   const Command& command() const override { return controller_->command(); }
-  ControllerOutput evaluate(double t, const Measurement& plant, std::span<const double> own,
+  ControllerOutput evaluate(double t, const Measurement& plant, const CommandPoint& command,
+                            std::span<const double> own,
                             std::span<double> own_rate) const override {
-    return controller_->evaluate(t, plant, own, own_rate);
+    return controller_->evaluate(t, plant, command, own, own_rate);
   }
 
  private:

@@ -37,11 +37,11 @@ TEST_CASE("approximate minimum phase: dual numbers differentiate the model exact
   const double xd = 13.2, zd = 0.4, theta = 0.05, theta_dot = 0.01, ux = 0.2, um = 0.1;
   const Dual<double> th(theta, 1.0);
   const AccelerationsOf<Dual<double>> a =
-      accelerations(m, flight_path_of(Dual<double>(xd), Dual<double>(zd), th), th,
+      accelerations(m, flight_path_of(Dual<double>(xd), Dual<double>(zd), th),
                     Dual<double>(theta_dot), Dual<double>(ux), Dual<double>(um));
   const double h = 1e-6;
   auto x_ddot = [&](double t) {
-    return accelerations(m, flight_path_of(xd, zd, t), t, theta_dot, ux, um).x_ddot;
+    return accelerations(m, flight_path_of(xd, zd, t), theta_dot, ux, um).x_ddot;
   };
   CHECK(a.x_ddot.value == x_ddot(theta));
   CHECK(a.x_ddot.derivative ==

@@ -119,17 +119,17 @@ TEST_CASE("integral controller: conditional integration stops the integrators", 
   const Measurement m = measure(s);
   std::vector<double> own = {0.0, 0.0}, rate = {0.0, 0.0};
   const auto free = make_controller("feedforward_feedback_integral", context, json::object());
-  free->evaluate(0.0, m, own, rate);
+  free->evaluate(0.0, m, command->at(0.0), own, rate);
   CHECK(rate[0] == Approx(1.0));  // xi_z' = e_z
   CHECK(rate[1] == 0.0);          // no horizontal integrator by default
   // At the bound of its share, pushed further out: held.
   const auto gains = dynamic_cast<const IntegralTrackingController&>(*free).gains();
   const double bound = free->parameters().at("integral_limit_g").get<double>();
   own[0] = 1.01 * bound / std::abs(gains.k_integral_z);  // e_z > 0 drives xi_z further out
-  free->evaluate(0.0, m, own, rate);
+  free->evaluate(0.0, m, command->at(0.0), own, rate);
   CHECK(rate[0] == 0.0);
   own[0] = -own[0];  // the same error brings it back in
-  free->evaluate(0.0, m, own, rate);
+  free->evaluate(0.0, m, command->at(0.0), own, rate);
   CHECK(rate[0] == Approx(1.0));
   // Thrust beyond the limits it knows of: held.
   own[0] = 0.0;
@@ -137,7 +137,7 @@ TEST_CASE("integral controller: conditional integration stops the integrators", 
   tight.thrust_to_weight_max = 1e-3;
   context.limits = tight;
   const auto limited = make_controller("feedforward_feedback_integral", context, json::object());
-  limited->evaluate(0.0, m, own, rate);
+  limited->evaluate(0.0, m, command->at(0.0), own, rate);
   CHECK(rate[0] == 0.0);
 }
 

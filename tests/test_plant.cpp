@@ -31,7 +31,7 @@ class StepController final : public StaticController {
  public:
   StepController(Controls before, Controls after)
       : before_(before), after_(after), command_(std::make_shared<LevelFlight>(130.0)) {}
-  ControllerOutput output(double t, const Measurement&) const override {
+  ControllerOutput output(double t, const Measurement&, const CommandPoint&) const override {
     return {t >= 0.5 ? after_ : before_, {}};
   }
   std::string name() const override { return "step"; }

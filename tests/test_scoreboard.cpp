@@ -35,10 +35,11 @@ class ThrowsInFlight final : public Controller {
   std::string name() const override { return "test_throws_in_flight"; }
   json parameters() const override { return json::object(); }
   const Command& command() const override { return inner_->command(); }
-  ControllerOutput evaluate(double t, const Measurement& plant, std::span<const double> own,
+  ControllerOutput evaluate(double t, const Measurement& plant, const CommandPoint& command,
+                            std::span<const double> own,
                             std::span<double> own_rate) const override {
     if (t > 1.0) throw std::logic_error("this controller throws in flight after 1 s");
-    return inner_->evaluate(t, plant, own, own_rate);
+    return inner_->evaluate(t, plant, command, own, own_rate);
   }
 
  private:

@@ -29,11 +29,11 @@ class ClockAndIntegralController final : public Controller {
   const Command& command() const override { return inner_.command(); }
   std::size_t state_size() const override { return 2; }
   std::vector<double> initial_state(double t0, const State&) const override { return {t0, 0.0}; }
-  ControllerOutput evaluate(double t, const Measurement& plant, std::span<const double>,
-                            std::span<double> derivative) const override {
+  ControllerOutput evaluate(double t, const Measurement& plant, const CommandPoint& command,
+                            std::span<const double>, std::span<double> derivative) const override {
     derivative[0] = 1.0;
-    derivative[1] = plant.state[state_index::z] - inner_.command().at(t).z / inner_.model().g;
-    return inner_.output(t, plant);
+    derivative[1] = plant.state[state_index::z] - command.z / inner_.model().g;
+    return inner_.output(t, plant, command);
   }
 
  private:
@@ -92,6 +92,43 @@ TEST_CASE("simulation: the demand is what eqs (25)-(26) say", "[simulation]") {
 // 1e-8 m lets a change of the integration within its tolerance pass and catches any change of
 // the model, the controller or the plant. The independent checks are the exact-start test below
 // (result 1) and the peer reimplementation.
+namespace {
+
+// The NOE command, counting its evaluations.
+class CountingCommand final : public Command {
+ public:
+  CommandPoint at(double t) const override {
+    ++calls;
+    return noe_.at(t);
+  }
+  std::vector<double> breakpoints() const override { return noe_.breakpoints(); }
+  nlohmann::json describe() const override { return noe_.describe(); }
+  mutable long calls = 0;
+
+ private:
+  NoeManeuver noe_;
+};
+
+}  // namespace
+
+TEST_CASE("simulation: the command is evaluated once per right-hand side and once per output",
+          "[simulation]") {
+  const Plant plant(dc8_default());
+  const ScaledModel& model = plant.model();
+  const auto command = std::make_shared<const CountingCommand>();
+  const TrackingController controller(model, command, printed_gains_feedback_only(),
+                                      constant_pitch(trim_level_flight(model, 130.0).theta));
+  for (const SampleRecord record : {SampleRecord::full, SampleRecord::state}) {
+    SimulationOptions options;
+    options.duration_s = 20.0;
+    options.record = record;
+    command->calls = 0;
+    const SimulationResult r =
+        simulate_closed_loop(plant, controller, trim_level_flight(model, 130.0).state, options);
+    CHECK(command->calls == r.statistics.rhs_evaluations + static_cast<long>(r.samples.size()));
+  }
+}
+
 TEST_CASE("simulation: regression pin of the Fig 2 and Fig 6 max total errors", "[simulation]") {
   const AircraftData aircraft = dc8_default();
   const Plant plant(aircraft);
@@ -103,7 +140,7 @@ TEST_CASE("simulation: regression pin of the Fig 2 and Fig 6 max total errors", 
                                         constant_pitch(trim_level_flight(model, 130.0).theta));
     const SimulationResult r =
         simulate_closed_loop(plant, controller, trim_level_flight(model, 100.0).state);
-    CHECK(tracking_metrics(r).max_total_error_m == Approx(10.867863610444402).margin(1e-8));
+    CHECK(tracking_metrics(r).max_total_error_m == Approx(10.867863611246698).margin(1e-8));
   }
   SECTION("Fig 6: feedforward + feedback from the printed initial state") {
     const auto command = std::make_shared<const NoeManeuver>();
@@ -114,7 +151,7 @@ TEST_CASE("simulation: regression pin of the Fig 2 and Fig 6 max total errors", 
     State start;
     start << 0.0, 130.0 / model.g, 0.0, 0.0, 0.0227, 0.0;
     const SimulationResult r = simulate_closed_loop(plant, controller, start);
-    CHECK(tracking_metrics(r).max_total_error_m == Approx(0.02827256605557479).margin(1e-8));
+    CHECK(tracking_metrics(r).max_total_error_m == Approx(0.028272566055583707).margin(1e-8));
   }
 }
 

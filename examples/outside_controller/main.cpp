@@ -52,8 +52,9 @@ class LqrAutopilot final : public ctol::StaticController {
   }
   const ctol::Command& command() const override { return *command_; }
 
-  ctol::ControllerOutput output(double t, const ctol::Measurement& plant) const override {
-    const ctol::CommandPoint c = command_->at(t);
+  // `c` is command().at(t), which the simulation evaluates once for every user of it.
+  ctol::ControllerOutput output(double, const ctol::Measurement& plant,
+                                const ctol::CommandPoint& c) const override {
     ctol::State reference_si;
     reference_si << c.x, c.x_dot, c.z, c.z_dot, trim_.theta, 0.0;
     const ctol::State reference = ctol::state_from_si(reference_si, model_.g);

@@ -22,7 +22,7 @@ constexpr int kThetaDot = 3, kThrust = 4, kThrustRate = 5;
 template <class T>
 std::array<T, 2> output_acceleration(const ScaledModel& m, const Extended<T>& q) {
   const FlightPathOf<T> p = flight_path_of(q[0], q[1], q[2]);
-  const AccelerationsOf<T> a = accelerations(m, p, q[2], q[3], q[kThrust], T(0.0));
+  const AccelerationsOf<T> a = accelerations(m, p, q[3], q[kThrust], T(0.0));
   return {a.x_ddot, a.z_ddot};
 }
 
@@ -131,6 +131,7 @@ std::vector<double> ApproximateMinimumPhaseController::initial_state(double, con
 }
 
 ControllerOutput ApproximateMinimumPhaseController::evaluate(double t, const Measurement& plant,
+                                                             const CommandPoint& command,
                                                              std::span<const double> own,
                                                              std::span<double> derivative) const {
   using namespace state_index;
@@ -143,7 +144,7 @@ ControllerOutput ApproximateMinimumPhaseController::evaluate(double t, const Mea
   decoupling << jerk_derivative(design_, q, unit(kThetaDot)),
       jerk_derivative(design_, q, unit(kThrustRate));
 
-  const CommandPoint c = scaled(command_->at(t), design_.g);
+  const CommandPoint c = scaled(command, design_.g);
   const CommandHigherDerivatives h = scaled(command_->higher_derivatives(t), design_.g);
   const double l = lambda_, l2 = l * l, l3 = l2 * l, l4 = l2 * l2;
   // (s + lambda)^4 on each output's error.

@@ -25,7 +25,7 @@ ControllerOutput Controller::output_for(double t, const State& plant_state) cons
         fmt::format("controller '{}' has a state of its own ({} entries): call evaluate() with it",
                     name(), state_size()));
   }
-  return evaluate(t, measure(plant_state), {}, {});
+  return evaluate(t, measure(plant_state), command().at(t), {}, {});
 }
 
 Controls Controller::controls(double t, const State& plant_state) const {

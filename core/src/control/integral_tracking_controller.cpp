@@ -67,16 +67,17 @@ IntegralTrackingController::IntegralTrackingController(
 }
 
 ControllerOutput IntegralTrackingController::evaluate(double t, const Measurement& plant,
+                                                      const CommandPoint& command,
                                                       std::span<const double> own,
                                                       std::span<double> own_derivative) const {
   using namespace state_index;
   const ScaledModel& model = tracking_.model();
-  Demand d = tracking_.demand(t, plant.state);
+  Demand d = tracking_.demand(t, plant.state, command);
   d.v_z -= gains_.k_integral_z * own[0];
   d.v_x -= gains_.k_integral_x * own[1];
   const Controls u = transform_controls(model, plant.state, plant.path, d);
   if (!own_derivative.empty()) {
-    const CommandPoint c = scaled(command().at(t), model.g);
+    const CommandPoint c = scaled(command, model.g);
     const bool saturated =
         limits_ && (u.u_x > limits_->thrust_to_weight_max || u.u_x < limits_->thrust_to_weight_min);
     own_derivative[0] = integrator_rate(plant.state[z] - c.z, own[0], gains_.k_integral_z,

@@ -273,15 +273,17 @@ LearningTrackingController::LearningTrackingController(
       name_(std::move(name)),
       learning_(std::move(learning)) {}
 
-Demand LearningTrackingController::demand(double t, const State& state) const {
-  Demand d = base_.demand(t, state);
+Demand LearningTrackingController::demand(double t, const State& state,
+                                          const CommandPoint& command) const {
+  Demand d = base_.demand(t, state, command);
   if (x_) d.v_x += x_->at(t);
   if (z_) d.v_z += z_->at(t);
   return d;
 }
 
-ControllerOutput LearningTrackingController::output(double t, const Measurement& plant) const {
-  const Demand d = demand(t, plant.state);
+ControllerOutput LearningTrackingController::output(double t, const Measurement& plant,
+                                                    const CommandPoint& command) const {
+  const Demand d = demand(t, plant.state, command);
   return {transform_controls(base_.model(), plant.state, plant.path, d), d};
 }
 

@@ -89,8 +89,12 @@ TrackingController::TrackingController(const ScaledModel& design_model,
 }
 
 Demand TrackingController::demand(double t, const State& s) const {
+  return demand(t, s, command_->at(t));
+}
+
+Demand TrackingController::demand(double t, const State& s, const CommandPoint& command) const {
   using namespace state_index;
-  const CommandPoint c = scaled(command_->at(t), model_.g);
+  const CommandPoint c = scaled(command, model_.g);
   const PitchReferencePoint r = pitch_reference_->at(t);
   const Eigen::Vector4d& k = gains_.k;
   Demand d;
@@ -100,8 +104,9 @@ Demand TrackingController::demand(double t, const State& s) const {
   return d;
 }
 
-ControllerOutput TrackingController::output(double t, const Measurement& plant) const {
-  const Demand d = demand(t, plant.state);
+ControllerOutput TrackingController::output(double t, const Measurement& plant,
+                                            const CommandPoint& command) const {
+  const Demand d = demand(t, plant.state, command);
   return {transform_controls(model_, plant.state, plant.path, d), d};
 }
 

@@ -28,7 +28,7 @@ LearningTrial learning_trial(std::size_t index, const TrialFlight& flight,
   const std::size_t n = std::min(flight.error_x_m.size(), flight.error_z_m.size());
   for (std::size_t k = 0; k < n; ++k) {
     const double ex = flight.error_x_m[k], ez = flight.error_z_m[k];
-    const double total = std::hypot(ex, ez);
+    const double total = std::sqrt(ex * ex + ez * ez);
     t.max_total_error_m = std::max(t.max_total_error_m, total);
     t.max_abs_ex_m = std::max(t.max_abs_ex_m, std::abs(ex));
     t.max_abs_ez_m = std::max(t.max_abs_ez_m, std::abs(ez));

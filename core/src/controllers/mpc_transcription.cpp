@@ -40,7 +40,7 @@ Vector6<T> derivative(const ScaledModel& m, const ElevatorMap* elevator, const V
                       const T& u_x, const T& v) {
   const FlightPathOf<T> p = flight_path_of(s[1], s[3], s[4]);
   const T u_m = pitch_acceleration_of(m, elevator, p, s[5], u_x, v);
-  const AccelerationsOf<T> a = accelerations(m, p, s[4], s[5], u_x, u_m);
+  const AccelerationsOf<T> a = accelerations(m, p, s[5], u_x, u_m);
   return {s[1], a.x_ddot, s[3], a.z_ddot, s[5], u_m};
 }
 

@@ -185,8 +185,8 @@ class NonlinearMpc final : public Controller {
     return times;
   }
 
-  ControllerOutput evaluate(double t, const Measurement& plant, std::span<const double>,
-                            std::span<double>) const override {
+  ControllerOutput evaluate(double t, const Measurement& plant, const CommandPoint&,
+                            std::span<const double>, std::span<double>) const override {
     const Controls held = held_controls(sample_index(t), t, plant.state);
     Controls u{held.u_x, held.u_m};
     if (transcription_.plans_elevator()) {

@@ -177,8 +177,9 @@ class PrintedQuadraticEvaluation final : public SaddleDynamics::PointEvaluation 
       if (point.valid) {
         FlightPath path = point.path;
         path.alpha = theta[i] - path.gamma;
-        path.sin_alpha = std::sin(path.alpha);
-        path.cos_alpha = std::cos(path.alpha);
+        path.sin_theta = std::sin(theta[i]);
+        path.cos_theta = std::cos(theta[i]);
+        set_angle_of_attack_terms(path);
         try {
           out[i] = transform_controls(model, path, theta_dot[i], point.demand).u_m;
           continue;
@@ -223,23 +224,25 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
         t_(std::move(t)),
         side_(std::move(side)),
         gamma_(ScratchVector<double>::with_capacity(size())),
+        sin_gamma_(ScratchVector<double>::with_capacity(size())),
+        cos_gamma_(ScratchVector<double>::with_capacity(size())),
         v_(ScratchVector<double>::with_capacity(size())),
         k_(ScratchVector<double>::with_capacity(size())),
         normal_(ScratchVector<double>::with_capacity(size())),
         C_(ScratchVector<double>::with_capacity(size())),
         lift_gamma_(ScratchVector<double>::with_capacity(size())) {
-    const double g = dynamics.model().g;
+    const double r = 1.0 / dynamics.model().g;
     FlightPath path;  // of the point before: level flight repeats it node after node
     double x_dot = std::numeric_limits<double>::quiet_NaN(), z_dot = x_dot;
     for (std::size_t i = 0; i < size(); ++i) {
       // scaled() of the four rates the transform uses.
       const CommandPoint c = dynamics.command().at(left_limit_time(t_[i], side_[i]));
-      if (!same_bits(c.x_dot / g, x_dot) || !same_bits(c.z_dot / g, z_dot)) {
-        x_dot = c.x_dot / g;
-        z_dot = c.z_dot / g;
+      if (!same_bits(c.x_dot * r, x_dot) || !same_bits(c.z_dot * r, z_dot)) {
+        x_dot = c.x_dot * r;
+        z_dot = c.z_dot * r;
         path = speed_and_path_angle(x_dot, z_dot);
       }
-      add_point(path, {c.x_ddot / g, c.z_ddot / g});
+      add_point(path, {c.x_ddot * r, c.z_ddot * r});
     }
   }
 
@@ -249,10 +252,11 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
     for (std::size_t begin = 0; begin < size(); begin += Block::size) {
       const std::size_t end = std::min(size(), begin + Block::size);
       for (std::size_t i = begin; i < end; ++i) {  // the calls, in a loop of their own
-        const double alpha = theta[i] - gamma_[i];
-        block_.sine[i - begin] = std::sin(alpha);
-        block_.cosine[i - begin] = std::cos(alpha);
+        const double pitch = theta[i];             // one load: the stores below might alias theta
+        block_.sine[i - begin] = std::sin(pitch);
+        block_.cosine[i - begin] = std::cos(pitch);
       }
+      angle_of_attack_terms(begin, end);
       const bool solvable = quadratic(begin, end);
       if (derived) {
         controls<true>(begin, end, theta, theta_dot, out);
@@ -277,6 +281,19 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
     std::array<double, size> sine, cosine, beta, discriminant, root, denominator;
     bool solvable(std::size_t j) const { return discriminant[j] >= 0.0 && denominator[j] != 0.0; }
   };
+
+  // sin alpha and cos alpha at [begin, end) from theta's in block_, as set_angle_of_attack_terms
+  // computes them.
+  void angle_of_attack_terms(std::size_t begin, std::size_t end) {
+    const double *sin_gamma = sin_gamma_.data(), *cos_gamma = cos_gamma_.data();
+    Block& b = block_;
+    for (std::size_t j = 0; j < end - begin; ++j) {
+      const std::size_t i = begin + j;
+      const double sin_theta = b.sine[j], cos_theta = b.cosine[j];
+      b.sine[j] = sin_theta * cos_gamma[i] - cos_theta * sin_gamma[i];
+      b.cosine[j] = cos_theta * cos_gamma[i] + sin_theta * sin_gamma[i];
+    }
+  }
 
   // thrust_quadratic and the root of physical_thrust_root at [begin, end); false if the
   // quadratic has no real root at some point (its discriminant is negative) or is degenerate.
@@ -353,7 +370,7 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
   // flight_path_of without alpha (it changes with the iterate).
   static FlightPath speed_and_path_angle(double x_dot, double z_dot) {
     FlightPath p;
-    p.v = std::hypot(x_dot, z_dot);
+    p.v = std::sqrt(x_dot * x_dot + z_dot * z_dot);
     p.cos_gamma = x_dot / p.v;
     p.sin_gamma = z_dot / p.v;
     p.gamma = std::atan2(z_dot, x_dot);
@@ -373,6 +390,8 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
     const double C = k * normal * normal + m.a_d * v2 + tangential;
     const bool valid = path.v > 0.0 && std::isfinite(path.v);  // as flight_path checks it
     gamma_.push_back(path.gamma);
+    sin_gamma_.push_back(path.sin_gamma);
+    cos_gamma_.push_back(path.cos_gamma);
     v_.push_back(path.v);
     k_.push_back(k);
     normal_.push_back(normal);
@@ -384,8 +403,8 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
   const InternalDynamics& dynamics_;
   ScratchVector<double> t_;
   ScratchVector<int> side_;
-  // Per point: gamma, v, K3/v^2, N, C = k N^2 + a_d v^2 + T, K1 cos(gamma).
-  ScratchVector<double> gamma_, v_, k_, normal_, C_, lift_gamma_;
+  // Per point: gamma, its sine and cosine, v, K3/v^2, N, C = k N^2 + a_d v^2 + T, K1 cos(gamma).
+  ScratchVector<double> gamma_, sin_gamma_, cos_gamma_, v_, k_, normal_, C_, lift_gamma_;
   Block block_;
 };
 

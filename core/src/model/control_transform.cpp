@@ -23,11 +23,10 @@ void printed_quadratic_14(const ScaledModel& m, const FlightPath& p, const Deman
   const double v2 = p.v * p.v;
   const double k = m.K3 / v2;
   const double s = p.sin_alpha, co = p.cos_alpha;
-  const double theta = p.alpha + p.gamma;
   q.a = k * s * s * co;
-  q.beta = -(k * std::sin(2.0 * p.alpha) * q.normal - co * co);
-  q.C = k * q.normal * q.normal * co + q.normal * s + (d.v_z + 1.0) * std::sin(theta) +
-        d.v_x * std::cos(theta) + m.a_d * v2 * co;
+  q.beta = -(k * (2.0 * s * co) * q.normal - co * co);
+  q.C = k * q.normal * q.normal * co + q.normal * s + (d.v_z + 1.0) * p.sin_theta +
+        d.v_x * p.cos_theta + m.a_d * v2 * co;
 }
 
 }  // namespace

@@ -33,8 +33,7 @@ double drag_expanded_eq10(const ScaledModel& m, const FlightPath& p, double thet
 }
 
 Accelerations accelerations(const ScaledModel& m, const State& s, const Controls& u) {
-  return accelerations(m, flight_path(s), s[state_index::theta], s[state_index::theta_dot], u.u_x,
-                       u.u_m);
+  return accelerations(m, flight_path(s), s[state_index::theta_dot], u.u_x, u.u_m);
 }
 
 // Eqs (6)-(8).
@@ -44,8 +43,7 @@ State state_derivative(const ScaledModel& m, const State& s, const Controls& u) 
 
 State state_derivative(const ScaledModel& m, const State& s, const FlightPath& p,
                        const Controls& u) {
-  const Accelerations a =
-      accelerations(m, p, s[state_index::theta], s[state_index::theta_dot], u.u_x, u.u_m);
+  const Accelerations a = accelerations(m, p, s[state_index::theta_dot], u.u_x, u.u_m);
   State d;
   d << s[state_index::x_dot], a.x_ddot, s[state_index::z_dot], a.z_ddot, s[state_index::theta_dot],
       u.u_m;

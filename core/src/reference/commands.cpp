@@ -12,12 +12,15 @@
 
 namespace ctol {
 
+// One division and products: a command is scaled at every evaluation of a controller.
 CommandPoint scaled(const CommandPoint& c, double g) {
-  return {c.x / g, c.x_dot / g, c.x_ddot / g, c.z / g, c.z_dot / g, c.z_ddot / g};
+  const double r = 1.0 / g;
+  return {c.x * r, c.x_dot * r, c.x_ddot * r, c.z * r, c.z_dot * r, c.z_ddot * r};
 }
 
 CommandHigherDerivatives scaled(const CommandHigherDerivatives& c, double g) {
-  return {c.x_dddot / g, c.x_ddddot / g, c.z_dddot / g, c.z_ddddot / g};
+  const double r = 1.0 / g;
+  return {c.x_dddot * r, c.x_ddddot * r, c.z_dddot * r, c.z_ddddot * r};
 }
 
 CommandHigherDerivatives Command::higher_derivatives(double) const {

@@ -66,10 +66,12 @@ Measurement air_relative_at(const Plant& plant, double t, const Measurement& ine
 
 // The controller at t; a transform failure becomes a SimulationError that says when.
 ControllerOutput evaluate_controller(const Controller& controller, const StateLayout& layout,
-                                     double t, const Measurement& plant, std::span<const double> y,
+                                     double t, const Measurement& plant,
+                                     const CommandPoint& command, std::span<const double> y,
                                      std::span<double> dydt) {
   try {
-    return controller.evaluate(t, plant, layout.controller_part(y), layout.controller_part(dydt));
+    return controller.evaluate(t, plant, command, layout.controller_part(y),
+                               layout.controller_part(dydt));
   } catch (const TransformError& e) {
     throw_transform_failure(t, e);
   }
@@ -118,7 +120,8 @@ std::vector<double> initial_value(const Plant& plant, const Controller& controll
     std::vector<double> scratch(layout.size());
     const Measurement start = measure_at(t0, y);
     const Controls commanded =
-        evaluate_controller(controller, layout, t0, start, y, scratch).controls;
+        evaluate_controller(controller, layout, t0, start, controller.command().at(t0), y, scratch)
+            .controls;
     const std::vector<double> actuators = plant.initial_actuator_state(start, commanded);
     std::copy(actuators.begin(), actuators.end(), y.begin() + 6);
   }
@@ -135,7 +138,8 @@ void fill_sample(const Plant& plant, const Controller& controller, const StateLa
   sample.command = controller.command().at(t);
   if (options.record == SampleRecord::full) {
     const Measurement measured = measure_at(t, y);
-    const ControllerOutput out = evaluate_controller(controller, layout, t, measured, y, scratch);
+    const ControllerOutput out =
+        evaluate_controller(controller, layout, t, measured, sample.command, y, scratch);
     sample.commanded = out.controls;
     sample.demand = out.demand;
     // The elevator acts in the air the aircraft flies through.
@@ -199,7 +203,8 @@ ClosedLoopOutcome run_closed_loop(const Plant& plant, const Controller& controll
   bool within_limits = true;
   auto right_hand_side = [&](double t, std::span<const double> y, std::span<double> dydt) {
     const Measurement measured = measure_at(t, y);
-    const ControllerOutput out = evaluate_controller(controller, layout, t, measured, y, dydt);
+    const ControllerOutput out =
+        evaluate_controller(controller, layout, t, measured, controller.command().at(t), y, dydt);
     if (plant.gusts()) {  // the controller measures the inertial state, the forces see the air
       const Measurement air = air_relative_at(plant, t, measured);
       if (options.watch_limits && within_limits) {
@@ -294,7 +299,7 @@ class SummaryBuilder {
     TrackingMetrics& m = tracking_;
     const double ex = error_x_m(s, g_);
     const double ez = error_z_m(s, g_);
-    const double total = std::hypot(ex, ez);
+    const double total = std::sqrt(ex * ex + ez * ez);
     if (total > m.max_total_error_m) {
       m.max_total_error_m = total;
       m.time_of_max_total_error_s = s.t;
@@ -374,8 +379,10 @@ double error_z_m(const TrajectorySample& s, double g) {
   return s.state[state_index::z] * g - s.command.z;
 }
 
+// sqrt, not hypot: tracking errors are far from overflow, and hypot costs several times more.
 double total_error_m(const TrajectorySample& s, double g) {
-  return std::hypot(error_x_m(s, g), error_z_m(s, g));
+  const double ex = error_x_m(s, g), ez = error_z_m(s, g);
+  return std::sqrt(ex * ex + ez * ez);
 }
 
 SimulationResult simulate_closed_loop(const Plant& plant, const Controller& controller,
@@ -498,10 +505,10 @@ CsvTable trajectory_table(const SimulationResult& r) {
     const double ex = error_x_m(s, r.g);
     const double ez = error_z_m(s, r.g);
     table.add_row({s.t, si[state_index::x], si[state_index::z], s.command.x, s.command.z,
-                   si[state_index::x_dot], si[state_index::z_dot], ex, ez, std::hypot(ex, ez),
-                   si[state_index::theta], si[state_index::theta_dot], s.controls.u_x,
-                   s.controls.u_m, s.demand.v_x, s.demand.v_z, s.elevator_rad, s.commanded.u_x,
-                   s.commanded.u_m});
+                   si[state_index::x_dot], si[state_index::z_dot], ex, ez,
+                   std::sqrt(ex * ex + ez * ez), si[state_index::theta], si[state_index::theta_dot],
+                   s.controls.u_x, s.controls.u_m, s.demand.v_x, s.demand.v_z, s.elevator_rad,
+                   s.commanded.u_x, s.commanded.u_m});
   }
   return table;
 }

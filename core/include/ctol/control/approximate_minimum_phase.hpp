@@ -42,7 +42,8 @@ class ApproximateMinimumPhaseController final : public Controller {
   std::size_t state_size() const override { return 2; }  // (u_x, u_x')
   std::vector<double> initial_state(double t0, const State& plant_state) const override;
   // Throws TransformError where the decoupling matrix is singular.
-  ControllerOutput evaluate(double t, const Measurement& plant, std::span<const double> own_state,
+  ControllerOutput evaluate(double t, const Measurement& plant, const CommandPoint& command,
+                            std::span<const double> own_state,
                             std::span<double> own_state_derivative) const override;
 
   const ScaledModel& design_model() const { return design_; }

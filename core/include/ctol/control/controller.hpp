@@ -42,10 +42,11 @@ class Controller {
   virtual std::size_t state_size() const { return 0; }
   virtual std::vector<double> initial_state(double t0, const State& plant_state) const;
 
-  // The controls at t. `own_state` has state_size() entries; a dynamic controller writes d/dt of
-  // its state into `own_state_derivative` (same size). May throw TransformError (no physical
-  // controls for this state) or another ctol::Error.
-  virtual ControllerOutput evaluate(double t, const Measurement& plant,
+  // The controls at t. `command` is command().at(t) (SI), evaluated once by the caller for the
+  // controller and for the run's tracking errors alike. `own_state` has state_size() entries; a
+  // dynamic controller writes d/dt of its state into `own_state_derivative` (same size). May
+  // throw TransformError (no physical controls for this state) or another ctol::Error.
+  virtual ControllerOutput evaluate(double t, const Measurement& plant, const CommandPoint& command,
                                     std::span<const double> own_state,
                                     std::span<double> own_state_derivative) const = 0;
 
@@ -67,10 +68,11 @@ class Controller {
 // Base of controllers without a state of their own: implement output().
 class StaticController : public Controller {
  public:
-  virtual ControllerOutput output(double t, const Measurement& plant) const = 0;
-  ControllerOutput evaluate(double t, const Measurement& plant, std::span<const double>,
-                            std::span<double>) const final {
-    return output(t, plant);
+  virtual ControllerOutput output(double t, const Measurement& plant,
+                                  const CommandPoint& command) const = 0;
+  ControllerOutput evaluate(double t, const Measurement& plant, const CommandPoint& command,
+                            std::span<const double>, std::span<double>) const final {
+    return output(t, plant, command);
   }
 };
 

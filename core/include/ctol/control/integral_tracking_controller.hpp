@@ -56,7 +56,8 @@ class IntegralTrackingController final : public Controller {
 
   // (xi_z, xi_x), zero at the start.
   std::size_t state_size() const override { return 2; }
-  ControllerOutput evaluate(double t, const Measurement& plant, std::span<const double> own_state,
+  ControllerOutput evaluate(double t, const Measurement& plant, const CommandPoint& command,
+                            std::span<const double> own_state,
                             std::span<double> own_state_derivative) const override;
 
   bool has_pitch_reference() const override { return true; }

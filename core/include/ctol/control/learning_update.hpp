@@ -129,8 +129,9 @@ class LearningTrackingController final : public StaticController {
                              std::string name = "iterative_learning",
                              std::shared_ptr<const nlohmann::json> learning = nullptr);
 
-  Demand demand(double t, const State& state) const;
-  ControllerOutput output(double t, const Measurement& plant) const override;
+  Demand demand(double t, const State& state, const CommandPoint& command) const;
+  ControllerOutput output(double t, const Measurement& plant,
+                          const CommandPoint& command) const override;
 
   std::string name() const override { return name_; }
   // The base controller's, with "learning" (what the learning did: its settings and trials).

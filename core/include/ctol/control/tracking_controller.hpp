@@ -90,11 +90,14 @@ class TrackingController final : public StaticController {
                      std::shared_ptr<const PitchReference> pitch_reference,
                      std::string name = "tracking_controller");
 
-  // The desired accelerations of eqs (25)-(26) (or (44) with a feedforward reference).
+  // The desired accelerations of eqs (25)-(26) (or (44) with a feedforward reference), for the
+  // command at t (SI); the first form evaluates it.
   Demand demand(double t, const State& state) const;
+  Demand demand(double t, const State& state, const CommandPoint& command) const;
   // The demand and the controls that realise it on the design model (eqs (13)-(14)); throws
   // TransformError.
-  ControllerOutput output(double t, const Measurement& plant) const override;
+  ControllerOutput output(double t, const Measurement& plant,
+                          const CommandPoint& command) const override;
 
   std::string name() const override { return name_; }
   nlohmann::json parameters() const override;

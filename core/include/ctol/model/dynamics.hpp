@@ -29,27 +29,39 @@ struct Controls {
 // below are the same functions.
 
 // Speed, flight-path angle and angle of attack of a velocity (x', z') and pitch:
-// v = |(x', z')|, gamma, alpha = theta - gamma. v > 0 is the caller's to check.
+// v = |(x', z')|, gamma, alpha = theta - gamma, with the sines and cosines the equations use.
+// v > 0 is the caller's to check.
 template <class T>
 struct FlightPathOf {
   T v{};
   T gamma{};
   T alpha{};
-  T sin_gamma{}, cos_gamma{1.0}, sin_alpha{}, cos_alpha{1.0};
+  T sin_gamma{}, cos_gamma{1.0}, sin_alpha{}, cos_alpha{1.0}, sin_theta{}, cos_theta{1.0};
 };
 using FlightPath = FlightPathOf<double>;
 
+// sin alpha and cos alpha of a path whose gamma and theta terms are set, alpha = theta - gamma.
+template <class T>
+void set_angle_of_attack_terms(FlightPathOf<T>& p) {
+  p.sin_alpha = p.sin_theta * p.cos_gamma - p.cos_theta * p.sin_gamma;
+  p.cos_alpha = p.cos_theta * p.cos_gamma + p.sin_theta * p.sin_gamma;
+}
+
+// One sine and cosine per path: theta's, which (6)-(7) need; alpha's follow from theta's and
+// gamma's (cos gamma = x'/v, sin gamma = z'/v) by the angle-difference identities. The lift (9)
+// is linear in alpha itself, so gamma's atan2 stays.
 template <class T>
 FlightPathOf<T> flight_path_of(const T& x_dot, const T& z_dot, const T& theta) {
-  using std::atan2, std::cos, std::hypot, std::sin;
+  using std::atan2, std::cos, std::sin, std::sqrt;
   FlightPathOf<T> p;
-  p.v = hypot(x_dot, z_dot);
+  p.v = sqrt(x_dot * x_dot + z_dot * z_dot);
   p.cos_gamma = x_dot / p.v;
   p.sin_gamma = z_dot / p.v;
   p.gamma = atan2(z_dot, x_dot);
   p.alpha = theta - p.gamma;
-  p.sin_alpha = sin(p.alpha);
-  p.cos_alpha = cos(p.alpha);
+  p.sin_theta = sin(theta);
+  p.cos_theta = cos(theta);
+  set_angle_of_attack_terms(p);
   return p;
 }
 
@@ -95,15 +107,14 @@ struct AccelerationsOf {
 };
 using Accelerations = AccelerationsOf<double>;
 
-// Eqs (6)-(7) on a flight path.
+// Eqs (6)-(7) on a flight path (whose theta terms are the state's).
 template <class T>
-AccelerationsOf<T> accelerations(const ScaledModel& m, const FlightPathOf<T>& p, const T& theta,
-                                 const T& theta_dot, const T& u_x, const T& u_m) {
-  using std::cos, std::sin;
+AccelerationsOf<T> accelerations(const ScaledModel& m, const FlightPathOf<T>& p, const T& theta_dot,
+                                 const T& u_x, const T& u_m) {
   const T L = lift(m, p, theta_dot, u_x, u_m);
   const T D = drag(m, p.v, L);
-  return {-D * p.cos_gamma - L * p.sin_gamma + u_x * cos(theta),
-          -D * p.sin_gamma + L * p.cos_gamma + u_x * sin(theta) - 1.0};
+  return {-D * p.cos_gamma - L * p.sin_gamma + u_x * p.cos_theta,
+          -D * p.sin_gamma + L * p.cos_gamma + u_x * p.sin_theta - 1.0};
 }
 Accelerations accelerations(const ScaledModel& model, const State& state, const Controls& controls);
 
