@@ -251,7 +251,8 @@ set(CTOL_TEST_UNITY_GROUPS
   "experiments aircraft approximate_minimum_phase calibration collocation_inversion commands control_transform"
   "scenarios dynamics equation_slips gain_fit integral_controller methods"
   "studies ode_verner plant preview provenance registries"
-  "enum_names reliability robust_stability scoreboard simulation specification trim"
+  "enum_names equal_accuracy reliability robust_stability scoreboard simulation specification
+  trim"
   "ode_integrator results_io stable_inversion sweep terrain_command terrain_registration turbulence")
 if(CTOL_TEST_UNITY_BUILD)
   set_target_properties(ctol_test_objects PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)

@@ -11,6 +11,7 @@
 #include "ctol/inversion/collocation_inversion.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
 #include "ctol/simulation/simulation.hpp"
+#include "ctol/sweep/study_integrator.hpp"
 
 namespace {
 
@@ -146,12 +147,9 @@ OdeOptions ode(OdeMethod method, double rtol, int max_order = 0, long setup_freq
   return o;
 }
 
-// DOP853 at least as accurate as the figures' setting (CVODE Adams, rtol 1e-10) on both cases:
-// its largest total-error deviation from the rtol 1e-13 reference is below the default's
-// (build/results/work_precision.json, docs/performance.md).
-const double dop853_equal_accuracy_rtol = std::pow(10.0, -7.5);  // a point of that grid
-// Likewise the suite's Verner 7(6) (at least as accurate on both cases at rtol 10^-5.5).
-const double verner7_equal_accuracy_rtol = std::pow(10.0, -5.5);  // a point of that grid
+// DOP853 and Verner 7(6) at least as accurate as the figures' setting (CVODE Adams, rtol 1e-10)
+// on both cases: dop853_equal_accuracy_rtol and verner7_equal_accuracy_rtol of
+// ctol/sweep/study_integrator.hpp, points of the work-precision grid.
 
 // Fig 2: speed step 100 -> 130 m/s, NOE, printed gains. The figures' setting first ...
 void BM_FeedbackOnlyRun120s(benchmark::State& state) {

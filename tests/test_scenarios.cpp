@@ -369,7 +369,7 @@ TEST_CASE("scenarios: the methods and integrators of the registries are listed",
   for (const char* program : {"envelope", "robustness"}) {
     const Run integrators = run_program(scratch, program, "--list-integrators");
     CHECK(integrators.stdout_text.find("fastest_equal_accuracy\n  per run") != std::string::npos);
-    CHECK(integrators.stdout_text.find("verner7 at rtol 3.16e-06") != std::string::npos);
+    CHECK(integrators.stdout_text.find("verner7 at rtol 1e-06") != std::string::npos);
   }
 }
 
