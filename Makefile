@@ -144,7 +144,8 @@ bench-peer: build
 	  --benchmark_out=$(RESULTS)/peer/bench_cpp.json --benchmark_out_format=json
 	$(PIN) /usr/bin/python3 bench/peer/peer.py --inputs $(RESULTS)/peer/peer_inputs.json \
 	  --reference $(RESULTS)/peer/peer_reference_feedback_only.csv \
-	  --cpp $(RESULTS)/peer/bench_cpp.json --out $(RESULTS)/bench_peer.json
+	  --cpp $(RESULTS)/peer/bench_cpp.json --out $(RESULTS)/bench_peer.json \
+	  --cpp-bench $(BUILD)/ctol_bench
 	@uptime
 
 format:

@@ -16,7 +16,9 @@ import argparse
 import json
 import math
 import os
+import re
 import statistics
+import subprocess
 import time
 
 import numpy as np
@@ -291,6 +293,23 @@ def cpp_median_seconds(bench_json, name):
     raise KeyError(f"{name}: no median in the C++ benchmark JSON")
 
 
+def alternated_ratio(scipy_function, bench, name, pairs):
+    """SciPy's run and the C++ benchmark `name` (3 repetitions, its median) one after the other,
+    `pairs` times: the machine's speed changes from minute to minute, and each pair sees the same
+    speed. The median of the pairs' ratios, with every pair's times."""
+    rows = []
+    for _ in range(pairs):
+        start = time.process_time()
+        scipy_function()
+        scipy_s = time.process_time() - start
+        run = subprocess.run([bench, f"--benchmark_filter=^{re.escape(name)}$",
+                              "--benchmark_repetitions=3", "--benchmark_format=json"],
+                             capture_output=True, text=True, check=True)
+        cpp_s = cpp_median_seconds(json.loads(run.stdout), name)
+        rows.append({"scipy_s": scipy_s, "cpp_s": cpp_s, "ratio": scipy_s / cpp_s})
+    return {"pairs": rows, "ratio_median": statistics.median(row["ratio"] for row in rows)}
+
+
 def same_to_digits(a, b, digits=6):
     return float(f"{a:.{digits - 1}e}") == float(f"{b:.{digits - 1}e}")
 
@@ -301,6 +320,8 @@ def main():
     parser.add_argument("--reference", required=True)
     parser.add_argument("--cpp", required=True)
     parser.add_argument("--out", required=True)
+    parser.add_argument("--cpp-bench", help="the ctol_bench program: the 120 s run's same-record "
+                        "ratio is then also measured in SciPy/C++ pairs, one after the other")
     args = parser.parse_args()
     inputs = json.load(open(args.inputs))
     cpp = json.load(open(args.cpp))
@@ -365,20 +386,24 @@ def main():
     items["feedback_only_run_120s_dop853"] = {
         "scipy_s": scipy_run_s,
         "cpp_s": cpp_median_seconds(cpp, "BM_FeedbackOnlyRun120sMethod/dop853_equal_accuracy"),
-        "cpp_setting": "the suite's DOP853, rtol 10^-7.5 (at least as accurate as the figures' setting)",
+        "cpp_setting": "the suite's DOP853, rtol 1e-8 (at least as accurate as the figures' setting)",
         "scipy_setting": run_note}
     items["feedback_only_run_120s_verner7"] = {
         "scipy_s": scipy_run_s,
         "cpp_s": cpp_median_seconds(cpp, "BM_FeedbackOnlyRun120sMethod/verner7_equal_accuracy"),
-        "cpp_setting": "the suite's Verner 7(6), rtol 10^-5.5 (at least as accurate as the figures' setting)",
+        "cpp_setting": "the suite's Verner 7(6), rtol 1e-6 (at least as accurate as the figures' setting)",
         "scipy_setting": run_note}
 
     items["feedback_only_run_120s_same_record"] = {
         "scipy_s": scipy_run_s,
         "cpp_s": cpp_median_seconds(cpp, "BM_FeedbackOnlyTrajectory120s/verner7_equal_accuracy"),
-        "cpp_setting": "the suite's Verner 7(6), rtol 10^-5.5, recording what the peer records: the "
+        "cpp_setting": "the suite's Verner 7(6), rtol 1e-6, recording what the peer records: the "
                        "states on the output grid and the total error there",
         "scipy_setting": run_note}
+    if args.cpp_bench:
+        items["feedback_only_run_120s_same_record"]["alternated"] = alternated_ratio(
+            lambda: run_feedback_only(m, case, best["method"], best["rtol"]), args.cpp_bench,
+            "BM_FeedbackOnlyTrajectory120s/verner7_equal_accuracy", 7)
 
     inversion = inputs["inversion"]
     result = invert_picard(m, inversion)
@@ -402,6 +427,10 @@ def main():
     for name, item in items.items():
         print(f"  {name:32s} SciPy {item['scipy_s']:.3g} s, C++ {item['cpp_s']:.3g} s: "
               f"{item['ratio_scipy_over_cpp']:.0f}x")
+        if "alternated" in item:
+            ratios = ", ".join(f"{row['ratio']:.0f}x" for row in item["alternated"]["pairs"])
+            print(f"  {'':32s} in pairs, one after the other: median "
+                  f"{item['alternated']['ratio_median']:.0f}x ({ratios})")
     failed = [name for name, check in checks.items() if not check["same"]]
     print(f"peer: checks {'all agree' if not failed else 'DIFFER: ' + ', '.join(failed)}; "
           f"wrote {args.out} (load {load_start:.2f} -> {os.getloadavg()[0]:.2f})")
