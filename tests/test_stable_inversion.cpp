@@ -76,7 +76,8 @@ TEST_CASE("stable inversion: the NOE bounded solution", "[stable_inversion]") {
       CHECK(s.history[i].residual_41 > 0.0);  // recorded at every iteration
     }
     CHECK(s.history.front().residual_41 > 100 * s.history.back().residual_41);
-    CHECK(s.history.back().residual_41 == Approx(inversion_residual(dynamics, s)));
+    // Taken from the F the iteration evaluates, equal to the bit to the dynamics' own F.
+    CHECK(s.history.back().residual_41 == inversion_residual(dynamics, s));
   }
   SECTION("it is bounded and starts and ends at trim, with pre-actuation") {
     CHECK(std::abs(s.theta.front() - s.trim_theta) < 1e-10);

@@ -320,6 +320,10 @@ BoundedSolution picard_on_grid(const SaddleDynamics& d, InversionGrid grid, doub
   GridSecondDerivatives second_derivatives(d, solution.grid);
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     second_derivatives.evaluate(solution);  // F of this iterate, both sides of each knot
+    // The residual of (41) of the iterate before, from the F just evaluated at its grid values.
+    if (options.compute_residual && !solution.history.empty()) {
+      solution.history.back().residual_41 = inversion_residual_from_right_values(d, solution);
+    }
     kernel.propagate(solution, second_derivatives.left_at_knots(), stable_start);
     const double update = kernel.apply_update(solution);
     if (!std::isfinite(update)) {
@@ -327,9 +331,7 @@ BoundedSolution picard_on_grid(const SaddleDynamics& d, InversionGrid grid, doub
           fmt::format("stable inversion: Picard iterate {} is not finite", iteration),
           InversionFailure::not_finite, updates_of(solution.history));
     }
-    // The residual of (41) of this iterate, measured from its grid values alone.
-    solution.history.push_back(
-        {iteration, update, options.compute_residual ? inversion_residual(d, solution) : 0.0});
+    solution.history.push_back({iteration, update, 0.0});  // its residual: at the next evaluation
     if (update < options.tolerance_rad) break;
     const bool growing = solution.history.size() >= 4 &&
                          update > solution.history[solution.history.size() - 4].update_rad;
@@ -345,6 +347,9 @@ BoundedSolution picard_on_grid(const SaddleDynamics& d, InversionGrid grid, doub
     }
   }
   second_derivatives.fill(solution);  // theta'' of the result
+  if (options.compute_residual) {
+    solution.history.back().residual_41 = inversion_residual_from_right_values(d, solution);
+  }
   return solution;
 }
 

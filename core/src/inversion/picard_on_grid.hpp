@@ -17,6 +17,12 @@ namespace ctol {
 BoundedSolution picard_on_grid(const SaddleDynamics& dynamics, InversionGrid grid,
                                double stable_start, const InversionOptions& options);
 
+// inversion_residual with F at each node taken from solution.theta_ddot_right, which must hold
+// F of this iterate (GridSecondDerivatives::evaluate): the Picard loop has them already, and
+// the residual costs no evaluation of its own.
+double inversion_residual_from_right_values(const SaddleDynamics& dynamics,
+                                            const BoundedSolution& solution);
+
 // F on both sides of every node of a grid (they differ only at the interior knots), for one
 // iterate after another: the points are prepared once (SaddleDynamics::at_points). Refers to
 // the dynamics.

@@ -527,8 +527,12 @@ void fill_second_derivatives(const SaddleDynamics& d, BoundedSolution& s) {
 
 namespace {
 
+// The residual's stencils on the nodes away from the knots, with F(i) the right-hand side at
+// node i: the dynamics' own evaluation, or values the caller has already computed.
+template <class RightHandSide>
 double residual_on_grid(const SaddleDynamics& d, const InversionGrid& grid,
-                        const std::vector<double>& theta, const std::vector<double>& theta_dot) {
+                        const std::vector<double>& theta, const std::vector<double>& theta_dot,
+                        const RightHandSide& F) {
   const std::vector<double>& t = grid.t;
   double worst = 0.0;
   for (std::size_t k = 0; k + 1 < grid.knot_index.size(); ++k) {
@@ -540,8 +544,7 @@ double residual_on_grid(const SaddleDynamics& d, const InversionGrid& grid,
       const double* y = &theta[i];
       const double second = (-y[-2] + 16 * y[-1] - 30 * y[0] + 16 * y[1] - y[2]) / (12 * h * h);
       const double first_derivative = (y[-2] - 8 * y[-1] + 8 * y[1] - y[2]) / (12 * h);
-      const double F = d(theta[i], theta_dot[i], t[i]);
-      worst = std::max(worst, std::abs(second - F));
+      worst = std::max(worst, std::abs(second - F(i)));
       worst = std::max(worst, d.unstable_eigenvalue() * std::abs(first_derivative - theta_dot[i]));
     }
   }
@@ -551,7 +554,14 @@ double residual_on_grid(const SaddleDynamics& d, const InversionGrid& grid,
 }  // namespace
 
 double inversion_residual(const SaddleDynamics& d, const BoundedSolution& s) {
-  return residual_on_grid(d, s.grid, s.theta, s.theta_dot);
+  return residual_on_grid(d, s.grid, s.theta, s.theta_dot, [&](std::size_t i) {
+    return d(s.theta[i], s.theta_dot[i], s.grid.t[i]);
+  });
+}
+
+double inversion_residual_from_right_values(const SaddleDynamics& d, const BoundedSolution& s) {
+  return residual_on_grid(d, s.grid, s.theta, s.theta_dot,
+                          [&](std::size_t i) { return s.theta_ddot_right[i]; });
 }
 
 // ---- interpolation -----------------------------------------------------------------------------

@@ -139,7 +139,7 @@ struct InversionOptions {
   double truncation_tolerance = 1e-13;  // relative, sets the horizon (choose_horizon)
   int max_iterations = 60;
   int stencil_points = 6;        // polynomial order + 1 of the Picard quadrature
-  bool compute_residual = true;  // measure eq (41) on the result (one more pass)
+  bool compute_residual = true;  // eq (41) on every iterate, from the F each iteration evaluates
 };
 
 struct InversionIteration {
