@@ -243,6 +243,7 @@ using SampleValue = std::function<std::optional<double>(std::size_t i, const Fli
 struct Judge {
   MarginTracker tracker;
   SampleValue value;
+  bool uses_flight_quantities = true;  // false: value reads the samples alone
 };
 
 // A value within kRoundOffDeg of a limit of `range` is that limit.
@@ -278,7 +279,8 @@ std::vector<Judge> judges_of(const Specification& spec, const SimulationResult& 
     judges.push_back({MarginTracker("max_total_error_m", "m", *bound, true, *bound),
                       [&s, g](std::size_t i, const FlightQuantities&) -> std::optional<double> {
                         return total_error_m(s[i], g);
-                      }});
+                      },
+                      false});
   }
   if (const auto& settled = spec.settled_error) {
     const double after = settled->after_s, bound = settled->max_total_error_m;
@@ -286,7 +288,8 @@ std::vector<Judge> judges_of(const Specification& spec, const SimulationResult& 
                       [&s, g, after](std::size_t i, const FlightQuantities&) {
                         return s[i].t >= after ? std::optional(total_error_m(s[i], g))
                                                : std::nullopt;
-                      }});
+                      },
+                      false});
   }
   using Q = const FlightQuantities&;
   add_range(judges, "angle_of_attack_deg", spec.angle_of_attack_deg, "deg",
@@ -340,8 +343,18 @@ SpecificationEvaluation evaluate_along(const Specification& spec, const Simulati
                                  spec.settled_error->after_s, samples.back().t));
   }
   std::vector<Judge> judges = judges_of(spec, result, terrain);
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const FlightQuantities q = flight_quantities(plant, samples[i]);
+  // A sample's flight quantities (its flight path, lift, drag and elevator) only when a judge
+  // reads them: a specification of tracking errors alone needs none.
+  const bool needs_quantities = std::any_of(judges.begin(), judges.end(), [](const Judge& j) {
+    return j.uses_flight_quantities;
+  });
+  for (std::size_t i = 0; i < samples.size() && !judges.empty(); ++i) {
+    FlightQuantities q;
+    if (needs_quantities) {
+      q = flight_quantities(plant, samples[i]);
+    } else {
+      q.t_s = samples[i].t;
+    }
     for (Judge& judge : judges) {
       if (const std::optional<double> value = judge.value(i, q)) judge.tracker.add(q.t_s, *value);
     }
