@@ -314,22 +314,8 @@ def same_to_digits(a, b, digits=6):
     return float(f"{a:.{digits - 1}e}") == float(f"{b:.{digits - 1}e}")
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--inputs", required=True)
-    parser.add_argument("--reference", required=True)
-    parser.add_argument("--cpp", required=True)
-    parser.add_argument("--out", required=True)
-    parser.add_argument("--cpp-bench", help="the ctol_bench program: the 120 s run's same-record "
-                        "ratio is then also measured in SciPy/C++ pairs, one after the other")
-    args = parser.parse_args()
-    inputs = json.load(open(args.inputs))
-    cpp = json.load(open(args.cpp))
-    m = Model(inputs["model"])
-    load_start = os.getloadavg()[0]
-    items, checks = {}, {}
-
-    tr = inputs["transform"]
+def compare_transform(m, tr, cpp, items, checks):
+    """The control transform (eq 10) on one state, in plain Python and on NumPy scalars."""
     ux, um = transform_controls(m, tr["state"], *tr["demand"])
     checks["transform_controls"] = {"scipy": [ux, um], "cpp": tr["controls"],
                                     "same": all(same_to_digits(a, b, 12) for a, b in
@@ -351,7 +337,9 @@ def main():
                                           "same": all(same_to_digits(a, b, 12) for a, b in
                                                       zip((ux_np, um_np), tr["controls"]))}
 
-    care = inputs["care"]
+
+def compare_care(care, cpp, items, checks):
+    """The 4x4 CARE and its LQR gains."""
     A, B, Q = np.array(care["A"]), np.array(care["B"]), np.array(care["Q"])
     R = np.array([[care["R"]]])
 
@@ -365,14 +353,34 @@ def main():
     items["care_4x4"] = {"scipy_s": median_cpu_seconds(lqr, 7, 200),
                          "cpp_s": cpp_median_seconds(cpp, "BM_CareLqr4x4")}
 
-    case = inputs["feedback_only"]
-    reference = np.loadtxt(args.reference, delimiter=",", skiprows=1)[:, 1]
+
+# The C++ benchmarks of the 120 s feedback-only run, each against SciPy's best setting.
+FEEDBACK_ONLY_CPP = {
+    "feedback_only_run_120s": (
+        "BM_FeedbackOnlyRun120s", "CVODE Adams rtol 1e-10 (the figures' setting)"),
+    "feedback_only_run_120s_dop853": (
+        "BM_FeedbackOnlyRun120sMethod/dop853_equal_accuracy",
+        "the suite's DOP853, rtol 1e-8 (at least as accurate as the figures' setting)"),
+    "feedback_only_run_120s_verner7": (
+        "BM_FeedbackOnlyRun120sMethod/verner7_equal_accuracy",
+        "the suite's Verner 7(6), rtol 1e-6 (at least as accurate as the figures' setting)"),
+    "feedback_only_run_120s_same_record": (
+        "BM_FeedbackOnlyTrajectory120s/verner7_equal_accuracy",
+        "the suite's Verner 7(6), rtol 1e-6, recording what the peer records: the states on the "
+        "output grid and the total error there"),
+}
+
+
+def compare_feedback_only(m, case, reference, cpp, cpp_bench, items, checks):
+    """SciPy's cheapest setting at the suite's accuracy against each C++ setting of the run."""
     target = case["default_deviation_m"]
     best, tried = best_scipy_setting(m, case, reference, target)
     if best is None:
         raise SystemExit("peer: no solve_ivp setting reached the suite's accuracy")
-    scipy_run_s = median_cpu_seconds(lambda: run_feedback_only(m, case, best["method"], best["rtol"]),
-                                     3)
+
+    def scipy_run():
+        return run_feedback_only(m, case, best["method"], best["rtol"])
+    scipy_run_s = median_cpu_seconds(scipy_run, 3)
     checks["max_total_error_m"] = {"scipy": best["max_total_error_m"],
                                    "cpp": case["max_total_error_m"],
                                    "same": same_to_digits(best["max_total_error_m"],
@@ -380,32 +388,18 @@ def main():
     run_note = (f"solve_ivp {best['method']} rtol {best['rtol']:g}, atol 1e-12, t_eval every "
                 f"{case['output_step_s']} s: deviation {best['deviation_m']:.3g} m <= the suite's "
                 f"{target:.3g} m")
-    items["feedback_only_run_120s"] = {
-        "scipy_s": scipy_run_s, "cpp_s": cpp_median_seconds(cpp, "BM_FeedbackOnlyRun120s"),
-        "cpp_setting": "CVODE Adams rtol 1e-10 (the figures' setting)", "scipy_setting": run_note}
-    items["feedback_only_run_120s_dop853"] = {
-        "scipy_s": scipy_run_s,
-        "cpp_s": cpp_median_seconds(cpp, "BM_FeedbackOnlyRun120sMethod/dop853_equal_accuracy"),
-        "cpp_setting": "the suite's DOP853, rtol 1e-8 (at least as accurate as the figures' setting)",
-        "scipy_setting": run_note}
-    items["feedback_only_run_120s_verner7"] = {
-        "scipy_s": scipy_run_s,
-        "cpp_s": cpp_median_seconds(cpp, "BM_FeedbackOnlyRun120sMethod/verner7_equal_accuracy"),
-        "cpp_setting": "the suite's Verner 7(6), rtol 1e-6 (at least as accurate as the figures' setting)",
-        "scipy_setting": run_note}
+    for name, (benchmark, setting) in FEEDBACK_ONLY_CPP.items():
+        items[name] = {"scipy_s": scipy_run_s, "cpp_s": cpp_median_seconds(cpp, benchmark),
+                       "cpp_setting": setting, "scipy_setting": run_note}
+    if cpp_bench:
+        same_record = "feedback_only_run_120s_same_record"
+        items[same_record]["alternated"] = alternated_ratio(
+            scipy_run, cpp_bench, FEEDBACK_ONLY_CPP[same_record][0], 7)
+    return tried
 
-    items["feedback_only_run_120s_same_record"] = {
-        "scipy_s": scipy_run_s,
-        "cpp_s": cpp_median_seconds(cpp, "BM_FeedbackOnlyTrajectory120s/verner7_equal_accuracy"),
-        "cpp_setting": "the suite's Verner 7(6), rtol 1e-6, recording what the peer records: the "
-                       "states on the output grid and the total error there",
-        "scipy_setting": run_note}
-    if args.cpp_bench:
-        items["feedback_only_run_120s_same_record"]["alternated"] = alternated_ratio(
-            lambda: run_feedback_only(m, case, best["method"], best["rtol"]), args.cpp_bench,
-            "BM_FeedbackOnlyTrajectory120s/verner7_equal_accuracy", 7)
 
-    inversion = inputs["inversion"]
+def compare_inversion(m, inversion, cpp, items, checks):
+    """The noncausal stable inversion of the paper's NOE by Picard iteration."""
     result = invert_picard(m, inversion)
     checks["theta_star_0"] = {"scipy": result["theta_star_0"], "cpp": inversion["theta_star_0"],
                               "same": same_to_digits(result["theta_star_0"], inversion["theta_star_0"])}
@@ -416,6 +410,39 @@ def main():
                                      "iterations_scipy": result["iterations"],
                                      "iterations_cpp": inversion["iterations"]}
 
+
+def print_items(items):
+    for name, item in items.items():
+        print(f"  {name:32s} SciPy {item['scipy_s']:.3g} s, C++ {item['cpp_s']:.3g} s: "
+              f"{item['ratio_scipy_over_cpp']:.0f}x")
+        if "alternated" in item:
+            ratios = ", ".join(f"{row['ratio']:.0f}x" for row in item["alternated"]["pairs"])
+            print(f"  {'':32s} in pairs, one after the other: median "
+                  f"{item['alternated']['ratio_median']:.0f}x ({ratios})")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--inputs", required=True)
+    parser.add_argument("--reference", required=True)
+    parser.add_argument("--cpp", required=True)
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--cpp-bench", help="the ctol_bench program: the 120 s run's same-record "
+                        "ratio is then also measured in SciPy/C++ pairs, one after the other")
+    args = parser.parse_args()
+    inputs = json.load(open(args.inputs))
+    cpp = json.load(open(args.cpp))
+    m = Model(inputs["model"])
+    load_start = os.getloadavg()[0]
+    items, checks = {}, {}
+
+    compare_transform(m, inputs["transform"], cpp, items, checks)
+    compare_care(inputs["care"], cpp, items, checks)
+    reference = np.loadtxt(args.reference, delimiter=",", skiprows=1)[:, 1]
+    tried = compare_feedback_only(m, inputs["feedback_only"], reference, cpp, args.cpp_bench,
+                                  items, checks)
+    compare_inversion(m, inputs["inversion"], cpp, items, checks)
+
     for item in items.values():
         item["ratio_scipy_over_cpp"] = item["scipy_s"] / item["cpp_s"]
     document = {"scipy_version": scipy.__version__, "numpy_version": np.__version__,
@@ -424,13 +451,7 @@ def main():
     with open(args.out + ".tmp", "w") as out:
         json.dump(document, out, indent=2)
     os.replace(args.out + ".tmp", args.out)
-    for name, item in items.items():
-        print(f"  {name:32s} SciPy {item['scipy_s']:.3g} s, C++ {item['cpp_s']:.3g} s: "
-              f"{item['ratio_scipy_over_cpp']:.0f}x")
-        if "alternated" in item:
-            ratios = ", ".join(f"{row['ratio']:.0f}x" for row in item["alternated"]["pairs"])
-            print(f"  {'':32s} in pairs, one after the other: median "
-                  f"{item['alternated']['ratio_median']:.0f}x ({ratios})")
+    print_items(items)
     failed = [name for name, check in checks.items() if not check["same"]]
     print(f"peer: checks {'all agree' if not failed else 'DIFFER: ' + ', '.join(failed)}; "
           f"wrote {args.out} (load {load_start:.2f} -> {os.getloadavg()[0]:.2f})")
