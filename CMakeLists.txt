@@ -434,6 +434,9 @@ if(CTOL_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench)
   target_link_libraries(ctol_peer_values PRIVATE ctol_bench_cases fmt::fmt ctol_warnings)
   # Run once with a minimal time (one repetition) so no benchmark program rots.
   add_test(NAME smoke.ctol_bench COMMAND ctol_bench --benchmark_min_time=0.000001)
+  # A benchmark whose case fails its own check (SkipWithError: a batch run that did not pass)
+  # still exits 0; the console line it prints fails the test.
+  set_tests_properties(smoke.ctol_bench PROPERTIES FAIL_REGULAR_EXPRESSION "ERROR OCCURRED")
   add_test(NAME smoke.ctol_work_precision
            COMMAND ctol_work_precision ${PROJECT_BINARY_DIR}/smoke/ctol_work_precision 1)
   add_test(NAME smoke.ctol_peer_values
