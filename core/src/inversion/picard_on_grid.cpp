@@ -1,14 +1,19 @@
 // The noncausal Picard iteration (Devasia, Chen and Paden 1996) on a grid: each iterate solves
 // the linear saddle for the nonlinear remainder of the one before, the stable mode forward and
 // the unstable mode backward. What depends on the grid alone (the decay factors, the quadrature
-// weights) is computed once per inversion; each pass pays F at the nodes, the remainder, one
+// weights) is computed once per inversion, the weights looked up when an inversion before had
+// the same step (segment_weights); each pass pays F at the nodes, the remainder, one
 // quadrature per interval and mode, and the two recurrences. The arrays are allocated once per
 // inversion, in storage from the thread's pool (scratch_buffers.hpp); no pass allocates but for
 // the history's entry.
 #include "picard_on_grid.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <functional>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -46,6 +51,38 @@ std::vector<double> exponential_weights(double mu, double h, int points, int j) 
   return weights;
 }
 
+// The weights of every stencil position j = 0, ..., points - 2 of a segment, one set of
+// `points` after another: exponential_weights, remembered per thread by the exact bits of its
+// arguments (a pure function, so a lookup gives the same numbers). The thousands of windows of a
+// preview have a handful of distinct steps, their lengths differing in the last bits only, so
+// most of their kernels are looked up rather than integrated again. At most 256 entries.
+const std::vector<double>& segment_weights(double rate, double h, int points) {
+  struct Key {
+    std::uint64_t rate, h;
+    int points;
+    bool operator==(const Key&) const = default;
+  };
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      std::size_t seed = std::hash<std::uint64_t>{}(k.rate);
+      for (const std::uint64_t part : {k.h, static_cast<std::uint64_t>(k.points)})
+        seed ^= std::hash<std::uint64_t>{}(part) + 0x9e3779b97f4a7c15ULL + (seed << 6) + (seed >> 2);
+      return seed;
+    }
+  };
+  thread_local std::unordered_map<Key, std::vector<double>, KeyHash> remembered;
+  const Key key{std::bit_cast<std::uint64_t>(rate), std::bit_cast<std::uint64_t>(h), points};
+  if (const auto found = remembered.find(key); found != remembered.end()) return found->second;
+  if (remembered.size() >= 256) remembered.clear();
+  std::vector<double> weights;
+  weights.reserve(static_cast<std::size_t>(points * (points - 1)));
+  for (int j = 0; j < points - 1; ++j) {
+    const std::vector<double> w = exponential_weights(rate, h, points, j);
+    weights.insert(weights.end(), w.begin(), w.end());
+  }
+  return remembered.emplace(key, std::move(weights)).first->second;
+}
+
 // sum_i weight[i] stencil[i stride], i = 0, ..., P - 1 in this order (P = 0: `points` terms).
 template <int P>
 double stencil_sum(const double* weight, const double* stencil, long stride, int points) {
@@ -74,10 +111,7 @@ class ModeKernel {
       s.intervals = static_cast<long>(knots[k + 1] - knots[k]);
       const double h = (t[knots[k + 1]] - t[knots[k]]) / static_cast<double>(s.intervals);
       s.points = std::min<int>(stencil_points, static_cast<int>(s.intervals) + 1);
-      for (int j = 0; j < s.points - 1; ++j) {
-        const std::vector<double> w = exponential_weights(rate, h, s.points, j);
-        s.weights.insert(s.weights.end(), w.begin(), w.end());
-      }
+      s.weights = segment_weights(rate, h, s.points);
       s.decay = std::exp(rate * h);
       segments_.push_back(std::move(s));
     }
