@@ -345,9 +345,8 @@ SpecificationEvaluation evaluate_along(const Specification& spec, const Simulati
   std::vector<Judge> judges = judges_of(spec, result, terrain);
   // A sample's flight quantities (its flight path, lift, drag and elevator) only when a judge
   // reads them: a specification of tracking errors alone needs none.
-  const bool needs_quantities = std::any_of(judges.begin(), judges.end(), [](const Judge& j) {
-    return j.uses_flight_quantities;
-  });
+  const bool needs_quantities = std::any_of(
+      judges.begin(), judges.end(), [](const Judge& j) { return j.uses_flight_quantities; });
   for (std::size_t i = 0; i < samples.size() && !judges.empty(); ++i) {
     FlightQuantities q;
     if (needs_quantities) {

@@ -66,7 +66,8 @@ const std::vector<double>& segment_weights(double rate, double h, int points) {
     std::size_t operator()(const Key& k) const {
       std::size_t seed = std::hash<std::uint64_t>{}(k.rate);
       for (const std::uint64_t part : {k.h, static_cast<std::uint64_t>(k.points)})
-        seed ^= std::hash<std::uint64_t>{}(part) + 0x9e3779b97f4a7c15ULL + (seed << 6) + (seed >> 2);
+        seed ^=
+            std::hash<std::uint64_t>{}(part) + 0x9e3779b97f4a7c15ULL + (seed << 6) + (seed >> 2);
       return seed;
     }
   };
