@@ -24,7 +24,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using study::kNaN;
 
 void check(const EnvelopeSettings& s) {
   if (s.heights < 1 || s.durations < 1) throw InputError("envelope: the grid needs 1 x 1 cells");

@@ -25,7 +25,7 @@ using nlohmann::json;
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using study::kNaN;
 constexpr std::size_t kMaxIlcTrials = 100;
 
 // The robustness study whose draw the perturbed aircraft are: its default settings (seed 1,

@@ -2,14 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <limits>
 #include <utility>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ctol/foundation/cpu_time.hpp"
 #include "ctol/foundation/errors.hpp"
+#include "ctol/results/results_io.hpp"
 #include "ctol/scenario/flight.hpp"
 #include "ctol/scenario/run.hpp"
 #include "study_common.hpp"
@@ -25,25 +26,15 @@ const char* const kPreview = "feedforward_feedback_preview";
 const std::vector<std::string> kActuatorMargins = {"thrust_to_weight.min", "thrust_to_weight.max",
                                                    "elevator_deg.min", "elevator_deg.max"};
 
-double thread_cpu_s() {
-  timespec now{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
-}
-
-json number_or_null(double x) {
-  return std::isfinite(x) ? json(x) : json(nullptr);
-}
-
 // One run flown and judged, as a row.
 json flown_row(const Scenario& scenario, const std::string& controller, const json& parameters) {
-  const double begin = thread_cpu_s();
+  const double begin = thread_cpu_seconds();
   const Flight flight = fly(make_run(scenario, registered_controller(controller, parameters)));
   json row = {{"scenario", scenario.name},
               {"controller", controller},
               {"verdict", to_string(flight.evaluation.verdict)},
               {"message", flight.evaluation.message},
-              {"cpu_s", thread_cpu_s() - begin}};
+              {"cpu_s", thread_cpu_seconds() - begin}};
   double worst = std::numeric_limits<double>::quiet_NaN();
   double simulated = 0.0;
   if (flight.result) {

@@ -1,7 +1,6 @@
 #include "ctol/studies/preview_study.hpp"
 
 #include <cmath>
-#include <ctime>
 #include <exception>
 #include <limits>
 #include <map>
@@ -13,9 +12,11 @@
 
 #include "ctol/control/tracking_controller.hpp"
 #include "ctol/controllers/controller_registry.hpp"
+#include "ctol/foundation/cpu_time.hpp"
 #include "ctol/foundation/errors.hpp"
 #include "ctol/inversion/preview_inversion.hpp"
 #include "ctol/inversion/stable_inversion.hpp"
+#include "ctol/results/results_io.hpp"
 #include "ctol/scenario/design_context.hpp"
 #include "study_common.hpp"
 
@@ -25,13 +26,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double thread_cpu_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+using study::kNaN;
 
 // Every scenario named once (rows and summaries go by the name), and every case's windows within
 // the inversion's limit (preview_window_count), before any case runs.
@@ -234,7 +229,7 @@ json PreviewStudy::compute_row(std::size_t index) const {
               {"preview_s", number_or_null(tp)},
               {"recompute_interval_s", number_or_null(interval)}});
   // The design once for the three starts; an inversion that fails is each run's result.
-  const double cpu_start = thread_cpu_s();
+  const double cpu_start = thread_cpu_seconds();
   std::shared_ptr<const Controller> controller;
   std::exception_ptr design_error;
   try {
@@ -246,7 +241,7 @@ json PreviewStudy::compute_row(std::size_t index) const {
   } catch (const InversionError&) {
     design_error = std::current_exception();
   }
-  const double design_cpu = thread_cpu_s() - cpu_start;
+  const double design_cpu = thread_cpu_seconds() - cpu_start;
   row["design_cpu_s"] = design_cpu;
   const auto* preview =
       controller ? dynamic_cast<const PreviewPitchReference*>(&reference_of(*controller)) : nullptr;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,9 @@
 #include "ctol/sweep/sweep.hpp"
 
 namespace ctol::study {
+
+// A number a row leaves unknown (written as null).
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // In the units of ActuatorLimits (rad, not the degrees of to_json), so that reading back gives
 // the same doubles.
