@@ -288,18 +288,24 @@ add_test(NAME aircraft.hidden_file
 add_test(NAME tests.no_wall_time COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_no_wall_time.sh)
 # docs/architecture.md names every layer and, in its row, every file of the layer's folders.
 add_test(NAME docs_architecture COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_architecture_page.py)
-# The docs' generated tables hold what their programs write, timing columns apart: the four
-# programs run in full into a folder of the test's own (scripts/docs-tables.py).
-# It is the one test that flies nonlinear_mpc on the whole board; the label lets CI's repeated
-# runs, which look for races between tests, leave out this long study that shares no files.
+# The docs' generated tables hold what their programs write, timing columns apart: the
+# programs run in full into a folder of each test's own (scripts/docs-tables.py). The scoreboard's
+# block has a test of its own, the one that flies nonlinear_mpc on the whole board, so that it
+# runs beside the other blocks' programs; their costs start both first. The label lets CI's
+# repeated runs, which look for races between tests, leave out these long studies that share no
+# files.
 add_test(NAME docs_tables COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_docs_tables.sh
-                                  ${PROJECT_BINARY_DIR})
-set_tests_properties(docs_tables PROPERTIES LABELS whole_study)
+                                  ${PROJECT_BINARY_DIR} --except scoreboard)
+add_test(NAME docs_tables.scoreboard
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_docs_tables.sh ${PROJECT_BINARY_DIR}
+                 --only scoreboard)
+set_tests_properties(docs_tables PROPERTIES LABELS whole_study COST 100)
+set_tests_properties(docs_tables.scoreboard PROPERTIES LABELS whole_study COST 200)
 # Not without Ipopt: the docs' tables hold nonlinear_mpc's rows, which such a build cannot make.
 # Not in the sanitizer build either: there the board's runs take half an hour, and the same code
 # runs sanitized in smoke.scoreboard, smoke.scoreboard_mpc and smoke.mpc.
 if(NOT IPOPT_FOUND OR CTOL_SANITIZE)
-  set_tests_properties(docs_tables PROPERTIES DISABLED TRUE)
+  set_tests_properties(docs_tables docs_tables.scoreboard PROPERTIES DISABLED TRUE)
 endif()
 
 # The report page (docs/report.md): written from the results present, then opened in headless
@@ -337,8 +343,8 @@ endforeach()
 
 # The scoreboard runs on every scenario with every method but nonlinear_mpc in seconds, and its
 # board is re-run and compared. nonlinear_mpc, which takes 95 % of the whole board's time (an
-# Ipopt solve each 0.1 s), flies one scenario of the board here, re-run alike; docs_tables flies
-# the whole board.
+# Ipopt solve each 0.1 s), flies one scenario of the board here, re-run alike;
+# docs_tables.scoreboard flies the whole board.
 set(CTOL_BOARD_SKIP "")
 if(IPOPT_FOUND)
   set(CTOL_BOARD_SKIP --skip-methods nonlinear_mpc)

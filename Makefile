@@ -90,7 +90,8 @@ slips: build
 
 # The docs' copies of the generated tables (scripts/docs-tables.py): running a program writes its
 # table under build/results/ only; this target runs the programs and pastes their tables into the
-# pages. CTest's docs_tables checks that the pages hold what the programs write.
+# pages. CTest's docs_tables and docs_tables.scoreboard check that the pages hold what the
+# programs write.
 DOCS_TABLES := $(shell scripts/docs-tables.py list | cut -d' ' -f1)
 
 docs-tables: $(DOCS_TABLES)
