@@ -505,10 +505,10 @@ CsvTable trajectory_table(const SimulationResult& r) {
     const double ex = error_x_m(s, r.g);
     const double ez = error_z_m(s, r.g);
     table.add_row({s.t, si[state_index::x], si[state_index::z], s.command.x, s.command.z,
-                   si[state_index::x_dot], si[state_index::z_dot], ex, ez,
-                   std::sqrt(ex * ex + ez * ez), si[state_index::theta], si[state_index::theta_dot],
-                   s.controls.u_x, s.controls.u_m, s.demand.v_x, s.demand.v_z, s.elevator_rad,
-                   s.commanded.u_x, s.commanded.u_m});
+                   si[state_index::x_dot], si[state_index::z_dot], ex, ez, total_error_m(s, r.g),
+                   si[state_index::theta], si[state_index::theta_dot], s.controls.u_x,
+                   s.controls.u_m, s.demand.v_x, s.demand.v_z, s.elevator_rad, s.commanded.u_x,
+                   s.commanded.u_m});
   }
   return table;
 }
