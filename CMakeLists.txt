@@ -294,6 +294,8 @@ add_test(NAME docs_architecture COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_
 # runs beside the other blocks' programs; their costs start both first. The label lets CI's
 # repeated runs, which look for races between tests, leave out these long studies that share no
 # files.
+add_test(NAME docs_tables.rules
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/docs-tables.py self-test)
 add_test(NAME docs_tables COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_docs_tables.sh
                                   ${PROJECT_BINARY_DIR} --except scoreboard)
 add_test(NAME docs_tables.scoreboard

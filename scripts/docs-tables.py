@@ -8,9 +8,13 @@ never edits the docs: `refresh` pastes the tables in (make docs-tables), `check`
     docs-tables.py list                     the blocks: NAME PAGE, one a line
     docs-tables.py check RESULTS [NAME...]  exit 1 when a block differs from its table
     docs-tables.py refresh RESULTS [NAME...]
+    docs-tables.py self-test                the comparison's rules on made-up tables
 
 `check` compares cell by cell and skips timing columns (a header with "(ms)", "(us)", "(ns)",
-"CPU" or "wall" in it): they differ from run to run by nature. Every other cell must be equal
+"CPU" or "wall" in it): they differ from run to run by nature. A number marked "~" (a count
+that depends on the BLAS the machine provides, as the scoreboard marks the counts of a
+controller that runs an optimiser) must be marked in both and agree within 1 %: between the
+reference BLAS and OpenBLAS such counts differ by up to 0.1 %. Every other cell must be equal
 to the character.
 """
 import pathlib
@@ -20,6 +24,8 @@ import sys
 REPOSITORY = pathlib.Path(__file__).resolve().parent.parent
 BEGIN = re.compile(r"^<!-- BEGIN generated: ([A-Za-z0-9_-]+) -->$")
 TIMING = re.compile(r"\((ms|us|ns)\)|\bCPU\b|\bwall\b", re.I)
+NEAR = re.compile(r"^~(\d+)$")
+NEAR_RELATIVE = 0.01
 
 
 def blocks():
@@ -58,6 +64,17 @@ def cells(line):
     return [c.strip() for c in line.strip().strip("|").split("|")] if line.startswith("|") else None
 
 
+def cells_agree(docs, generated):
+    """Equal to the character, or both "~N" within NEAR_RELATIVE of each other."""
+    if docs == generated:
+        return True
+    a, b = NEAR.match(docs), NEAR.match(generated)
+    if not (a and b):
+        return False
+    x, y = int(a.group(1)), int(b.group(1))
+    return abs(x - y) <= NEAR_RELATIVE * max(x, y)
+
+
 def differences(docs, generated):
     """Lines that differ outside timing columns, as (line number in the block, docs, generated).
     A table's timing columns are named by its header, the first of its lines."""
@@ -73,7 +90,8 @@ def differences(docs, generated):
         if row_a is None or row_b is None or len(row_a) != len(row_b):
             if a != b:
                 found.append((number, a, b))
-        elif any(x != y for k, (x, y) in enumerate(zip(row_a, row_b)) if k not in timing):
+        elif not all(cells_agree(x, y) for k, (x, y) in enumerate(zip(row_a, row_b))
+                     if k not in timing):
             found.append((number, a, b))
     return found
 
@@ -104,7 +122,31 @@ def refresh(results, names):
     return 0
 
 
+def self_test():
+    """Each rule of `differences` once each way; exit 1 naming the first that does not hold."""
+    header = ["| case | steps | CPU (ms) |", "|---|---:|---:|"]
+    cases = [
+        ("equal rows", ["| a | 100 | 1.0 |"], ["| a | 100 | 1.0 |"], 0),
+        ("a timing column differs", ["| a | 100 | 1.0 |"], ["| a | 100 | 2.5 |"], 0),
+        ("an unmarked count differs by one", ["| a | 100 | 1.0 |"], ["| a | 101 | 1.0 |"], 1),
+        ("a marked count within 1 %", ["| a | ~11084 | 1.0 |"], ["| a | ~11095 | 1.0 |"], 0),
+        ("a marked count beyond 1 %", ["| a | ~11084 | 1.0 |"], ["| a | ~11300 | 1.0 |"], 1),
+        ("a mark on one side only", ["| a | 11084 | 1.0 |"], ["| a | ~11084 | 1.0 |"], 1),
+        ("a text cell differs", ["| a | 100 | 1.0 |"], ["| b | 100 | 1.0 |"], 1),
+        ("a line more", ["| a | 100 | 1.0 |"], ["| a | 100 | 1.0 |", "| b | 1 | 1.0 |"], 1),
+    ]
+    for what, docs, generated, expected in cases:
+        found = len(differences(header + docs, header + generated))
+        if found != expected:
+            print(f"docs-tables self-test: {what}: {found} differences, expected {expected}")
+            return 1
+    print(f"docs-tables self-test: {len(cases)} cases hold")
+    return 0
+
+
 def main(argv):
+    if argv == ["self-test"]:
+        return self_test()
     if not argv or argv[0] not in ("list", "check", "refresh") or (argv[0] != "list" and len(argv) < 2):
         print(__doc__.strip().split("\n\n")[2], file=sys.stderr)
         return 2

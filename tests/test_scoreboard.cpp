@@ -1,6 +1,7 @@
 // The scoreboard: its schema (every field, its type), a controller that throws gets its row and
 // the board goes on, --verify agrees with a fresh file and names an edited number, and the board
-// in two shards merged (or over two MPI ranks) gives the files of one run.
+// in two shards merged (or over two MPI ranks) gives the files of one run, and the table marks
+// the counts that depend on the BLAS.
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
@@ -428,3 +429,30 @@ TEST_CASE("the scoreboard over 2 MPI ranks gives the files of one thread", "[sco
   require_same_board_files(folder / "threads", folder / "mpi");
 }
 #endif
+
+TEST_CASE("the board's table marks the counts of a controller whose counts depend on the BLAS",
+          "[scoreboard]") {
+  REQUIRE(ControllerRegistry::instance().find("nonlinear_mpc").counts_depend_on_blas);
+  REQUIRE_FALSE(ControllerRegistry::instance().find("feedback_only").counts_depend_on_blas);
+  ScoreboardRow mpc, feedback, outside;
+  mpc.scenario = feedback.scenario = outside.scenario = "fig6";
+  mpc.method = "nonlinear_mpc";
+  feedback.method = "feedback_only";
+  outside.method = "a_controller_of_outside_code";
+  for (ScoreboardRow* row : {&mpc, &feedback, &outside}) {
+    row->steps = 11084;
+    row->rhs_evaluations = 29454;
+  }
+  ScoreboardRow unstarted = mpc;
+  unstarted.steps.reset();
+  unstarted.rhs_evaluations.reset();
+  const std::string table = scoreboard_markdown({mpc, feedback, outside, unstarted});
+  std::istringstream lines(table);
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(lines, line);) rows.push_back(line);
+  REQUIRE(rows.size() == 6);
+  CHECK(rows[2].ends_with("| ~11084 | ~29454 |"));
+  CHECK(rows[3].ends_with("| 11084 | 29454 |"));
+  CHECK(rows[4].ends_with("| 11084 | 29454 |"));
+  CHECK(rows[5].ends_with("| - | - |"));
+}

@@ -368,6 +368,8 @@ CTOL_REGISTER(ControllerRegistry,
                           "specification's (soft) angle of attack and load factor",
                .parameters = mpc_parameters(),
                .make = make_nonlinear_mpc,
-               .rank = 80});
+               .rank = 80,
+               // Ipopt's linear solves (MUMPS) run on the system's BLAS.
+               .counts_depend_on_blas = true});
 
 }  // namespace ctol

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "ctol/controllers/controller_registry.hpp"
 #include "ctol/foundation/parameters.hpp"
 #include "ctol/results/results_io.hpp"
 #include "ctol/scoreboard/scoreboard.hpp"
@@ -152,6 +153,12 @@ bool numbers_agree(double recorded, double rerun, double tolerance) {
   return std::abs(recorded - rerun) <= tolerance * std::max(1.0, std::abs(recorded));
 }
 
+// A method of outside code, not in the registry, counts as independent of the BLAS.
+bool counts_depend_on_blas(const std::string& method) {
+  const ControllerRegistry& registry = ControllerRegistry::instance();
+  return registry.contains(method) && registry.find(method).counts_depend_on_blas;
+}
+
 std::string count_text(const std::optional<long>& count, const char* unknown) {
   return count ? fmt::format("{}", *count) : std::string(unknown);
 }
@@ -248,15 +255,19 @@ std::string scoreboard_markdown(const std::vector<ScoreboardRow>& rows) {
   std::string text =
       "| scenario | method | verdict | worst limit | worst margin | max error (m) | RMS error "
       "(m) | steps | RHS evaluations |\n|---|---|---|---|---:|---:|---:|---:|---:|\n";
+  const auto number = [](double x) {
+    return std::isnan(x) ? std::string("-") : fmt::format("{:.4g}", x);
+  };
   for (const ScoreboardRow& row : rows) {
-    const auto number = [](double x) {
-      return std::isnan(x) ? std::string("-") : fmt::format("{:.4g}", x);
+    const char* const mark = counts_depend_on_blas(row.method) ? "~" : "";
+    const auto count = [mark](const std::optional<long>& c) {
+      return c ? fmt::format("{}{}", mark, *c) : std::string("-");
     };
     text +=
         fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", row.scenario, row.method,
                     to_string(row.verdict), row.worst_limit.empty() ? "-" : row.worst_limit,
                     worst_text(row), number(row.max_total_error_m), number(row.rms_total_error_m),
-                    count_text(row.steps, "-"), count_text(row.rhs_evaluations, "-"));
+                    count(row.steps), count(row.rhs_evaluations));
   }
   return text;
 }

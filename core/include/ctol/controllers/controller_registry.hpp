@@ -97,6 +97,11 @@ struct ControllerType {
   // Gets the parameters checked against `parameters`, every default filled in.
   std::function<std::unique_ptr<Controller>(const DesignContext&, const nlohmann::json&)> make{};
   int rank = 100;
+  // True for a controller whose runs' step and evaluation counts depend on the BLAS that its
+  // optimiser's linear algebra runs on (the reference BLAS or OpenBLAS, whichever provides
+  // libblas.so.3): its errors and margins agree to their printed digits, its counts do not
+  // (scoreboard tables mark them with '~').
+  bool counts_depend_on_blas = false;
 };
 
 using ControllerRegistry = Registry<ControllerType>;
