@@ -109,23 +109,48 @@ class CountingCommand final : public Command {
   NoeManeuver noe_;
 };
 
+// A pitch reference that moves (trim + 0.01 sin t rad), counting its evaluations.
+class CountingPitchReference final : public PitchReference {
+ public:
+  explicit CountingPitchReference(double trim) : trim_(trim) {}
+  PitchReferencePoint at(double t) const override {
+    ++calls;
+    return {trim_ + 0.01 * std::sin(t), 0.01 * std::cos(t)};
+  }
+  nlohmann::json describe() const override { return {{"type", "counting"}}; }
+  mutable long calls = 0;
+
+ private:
+  double trim_;
+};
+
 }  // namespace
 
-TEST_CASE("simulation: the command is evaluated once per right-hand side and once per output",
-          "[simulation]") {
+TEST_CASE(
+    "simulation: the command and the pitch reference are evaluated once per right-hand "
+    "side and once per output",
+    "[simulation]") {
   const Plant plant(dc8_default());
   const ScaledModel& model = plant.model();
   const auto command = std::make_shared<const CountingCommand>();
-  const TrackingController controller(model, command, printed_gains_feedback_only(),
-                                      constant_pitch(trim_level_flight(model, 130.0).theta));
+  const TrimPoint trim = trim_level_flight(model, 130.0);
+  const auto reference = std::make_shared<const CountingPitchReference>(trim.theta);
+  const TrackingController controller(model, command, printed_gains_feedback_only(), reference);
   for (const SampleRecord record : {SampleRecord::full, SampleRecord::state}) {
     SimulationOptions options;
     options.duration_s = 20.0;
     options.record = record;
-    command->calls = 0;
-    const SimulationResult r =
-        simulate_closed_loop(plant, controller, trim_level_flight(model, 130.0).state, options);
-    CHECK(command->calls == r.statistics.rhs_evaluations + static_cast<long>(r.samples.size()));
+    command->calls = reference->calls = 0;
+    const SimulationResult r = simulate_closed_loop(plant, controller, trim.state, options);
+    const long outputs = static_cast<long>(r.samples.size());
+    CHECK(command->calls == r.statistics.rhs_evaluations + outputs);
+    const long recorded = record == SampleRecord::full ? outputs : 0;
+    CHECK(reference->calls == r.statistics.rhs_evaluations + recorded);
+    if (record == SampleRecord::full) {
+      for (std::size_t i = 0; i < r.samples.size(); i += 113) {
+        CHECK(r.samples[i].pitch_reference_rad == controller.pitch_reference(r.samples[i].t));
+      }
+    }
   }
 }
 

@@ -115,8 +115,10 @@ TEST_CASE("specification: read strictly, every fault named by its JSON path", "[
 }
 
 TEST_CASE("specification: an unknown verdict name is quoted short and escaped", "[specification]") {
+  std::string name(100000, 'v');
+  name.push_back('\x1b');  // not string + "\x1b": GCC 12 warns falsely on it (-Warray-bounds)
   try {
-    verdict_from_string(std::string(100000, 'v') + "\x1b");
+    verdict_from_string(name);
     FAIL("accepted");
   } catch (const InputError& e) {
     const std::string message = e.what();

@@ -93,9 +93,13 @@ Demand TrackingController::demand(double t, const State& s) const {
 }
 
 Demand TrackingController::demand(double t, const State& s, const CommandPoint& command) const {
+  return demand(s, command, pitch_reference_->at(t));
+}
+
+Demand TrackingController::demand(const State& s, const CommandPoint& command,
+                                  const PitchReferencePoint& r) const {
   using namespace state_index;
   const CommandPoint c = scaled(command, model_.g);
-  const PitchReferencePoint r = pitch_reference_->at(t);
   const Eigen::Vector4d& k = gains_.k;
   Demand d;
   d.v_x = c.x_ddot - x_rate_gain_ * (s[x_dot] - c.x_dot) - x_position_gain_ * (s[x] - c.x);
@@ -106,8 +110,9 @@ Demand TrackingController::demand(double t, const State& s, const CommandPoint& 
 
 ControllerOutput TrackingController::output(double t, const Measurement& plant,
                                             const CommandPoint& command) const {
-  const Demand d = demand(t, plant.state, command);
-  return {transform_controls(model_, plant.state, plant.path, d), d};
+  const PitchReferencePoint r = pitch_reference_->at(t);
+  const Demand d = demand(plant.state, command, r);
+  return {transform_controls(model_, plant.state, plant.path, d), d, r.theta};
 }
 
 nlohmann::json TrackingController::parameters() const {

@@ -154,7 +154,9 @@ void fill_sample(const Plant& plant, const Controller& controller, const StateLa
                                         ? sample.elevator_rad
                                         : plant.elevator_deflection(acting, sample.commanded);
     if (controller.has_pitch_reference()) {
-      sample.pitch_reference_rad = controller.pitch_reference(t);
+      sample.pitch_reference_rad = std::isnan(out.pitch_reference_rad)
+                                       ? controller.pitch_reference(t)
+                                       : out.pitch_reference_rad;
     }
   } else {
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -22,6 +23,9 @@ struct ControllerOutput {
   // The desired accelerations (x'', z'') in g behind the controls, for the logs; a controller
   // without such an outer loop reports what its controls give on its own design model.
   Demand demand;
+  // The pitch the controls steer to at t, pitch_reference(t), where the controller computed it
+  // for the controls anyway; NaN otherwise (the run's samples then ask pitch_reference(t)).
+  double pitch_reference_rad = std::numeric_limits<double>::quiet_NaN();
 };
 
 class Controller {

@@ -110,6 +110,9 @@ class TrackingController final : public StaticController {
   const PitchReference& reference() const { return *pitch_reference_; }
 
  private:
+  Demand demand(const State& state, const CommandPoint& command,
+                const PitchReferencePoint& reference) const;
+
   ScaledModel model_;
   std::shared_ptr<const Command> command_;
   FeedbackGains gains_;
