@@ -217,6 +217,14 @@ BENCHMARK_CAPTURE(BM_FeedforwardTrajectory120s, figures_setting, OdeOptions{})
 BENCHMARK_CAPTURE(BM_FeedforwardTrajectory120s, verner7_equal_accuracy,
                   ode(OdeMethod::verner7, verner7_equal_accuracy_rtol))
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FeedforwardTrajectory120s, verner7_free_equal_accuracy,
+                  [] {
+                    OdeOptions o =
+                        ode(OdeMethod::verner7, verner7_free_feedforward_equal_accuracy_rtol);
+                    o.interpolant = OdeInterpolant::free;
+                    return o;
+                  }())
+    ->Unit(benchmark::kMillisecond);
 
 void BM_FeedbackOnlyRun120sFixedPoint(benchmark::State& state) {
   OdeOptions options;

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <thread>
@@ -25,29 +26,29 @@ std::string to_string(ClosedLoopCase c) {
 }
 
 struct ClosedLoopRun::Parts {
-  Plant plant{dc8_default()};  // the design model itself, ideal actuators: the paper's case
+  Plant plant;
   std::unique_ptr<Controller> controller;
   State start;
 };
 
-ClosedLoopRun::ClosedLoopRun(ClosedLoopCase which) : parts_(std::make_unique<Parts>()) {
-  const ScaledModel& model = dc8_model();
-  Parts& p = *parts_;
-  // The paper's controllers by their registered names, designed as every run is designed: in the
-  // scenario's context (the printed gains, theta* the level trim or the stable inversion).
-  if (which == ClosedLoopCase::feedback_only) {
-    const auto command = std::make_shared<const NoeManeuver>(
-        NoeParameters{.speed_mps = 130.0, .speed_before_mps = 100.0});
-    const Scenario fig2 = scenario_in_code("fig2", dc8_default(), "dc8", command, 120.0);
-    p.controller = registered_controller("feedback_only").make(design_context(fig2));
-    p.start = trim_level_flight(model, 100.0).state;
-  } else {
-    const auto command = std::make_shared<const NoeManeuver>();
-    const Scenario fig6 = scenario_in_code("fig6", dc8_default(), "dc8", command, 120.0);
-    p.controller = registered_controller("feedforward_feedback").make(design_context(fig6));
-    p.start << 0.0, 130.0 / model.g, 0.0, 0.0, 0.0227, 0.0;
-  }
+namespace {
+
+// The figure's own scenario file, its controller designed as every run is designed: in the
+// scenario's context (the printed gains, theta* the level trim or the stable inversion).
+std::unique_ptr<ClosedLoopRun::Parts> figure_run(ClosedLoopCase which) {
+  const bool feedback_only = which == ClosedLoopCase::feedback_only;
+  const Scenario scenario =
+      read_scenario_file(std::filesystem::path(CTOL_SOURCE_DIR) /
+                         (feedback_only ? "scenarios/fig2.json" : "scenarios/fig6.json"));
+  const RunController controller =
+      registered_controller(feedback_only ? "feedback_only" : "feedforward_feedback");
+  return std::make_unique<ClosedLoopRun::Parts>(ClosedLoopRun::Parts{
+      flown_plant(scenario), controller.make(design_context(scenario)), initial_state(scenario)});
 }
+
+}  // namespace
+
+ClosedLoopRun::ClosedLoopRun(ClosedLoopCase which) : parts_(figure_run(which)) {}
 
 ClosedLoopRun::~ClosedLoopRun() = default;
 

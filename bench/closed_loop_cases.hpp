@@ -1,7 +1,8 @@
-// The two 120 s closed-loop runs the benchmarks time: Fig 2 (feedback only, speed step 100 -> 130
-// m/s, printed gains, level trim at 100 m/s) and Fig 6 (feedforward + feedback, paper initial
-// state). Every use of simulate_closed_loop and of the registered controllers in bench/ is in
-// closed_loop_cases.cpp, so a change of that API is made there once.
+// The two 120 s closed-loop runs the benchmarks time, read from the figures' scenario files:
+// Fig 2 (feedback only, speed step 100 -> 130 m/s, printed gains, level trim at 100 m/s) and
+// Fig 6 (feedforward + feedback, paper initial state). Every use of simulate_closed_loop and of the
+// registered controllers in bench/ is in closed_loop_cases.cpp, so a change of that API is made
+// there once.
 #pragma once
 
 #include <memory>
@@ -18,8 +19,8 @@ namespace ctol::bench {
 const ScaledModel& dc8_model();
 
 enum class ClosedLoopCase {
-  feedback_only,  // experiments/fig2.cpp, printed gains
-  feedforward,    // experiments/fig6.cpp, paper_initial_state
+  feedback_only,  // scenarios/fig2.json, flown by feedback_only
+  feedforward,    // scenarios/fig6.json, flown by feedforward_feedback
 };
 std::string to_string(ClosedLoopCase c);
 
@@ -34,8 +35,9 @@ class ClosedLoopRun {
   SimulationResult run(const OdeOptions& ode, double duration_s = 120.0,
                        double output_step_s = 0.01, SampleRecord record = SampleRecord::full) const;
 
- private:
   struct Parts;
+
+ private:
   std::unique_ptr<Parts> parts_;
 };
 

@@ -4,56 +4,49 @@
 // rtol 1e-13 run, over the 12,001 outputs).
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
-#include "ctol/control/tracking_controller.hpp"
-#include "ctol/inversion/stable_inversion.hpp"
-#include "ctol/model/trim.hpp"
+#include "ctol/scenario/design_context.hpp"
+#include "ctol/scenario/run.hpp"
+#include "ctol/scenario/scenario.hpp"
 #include "ctol/simulation/simulation.hpp"
 #include "ctol/sweep/study_integrator.hpp"
 
+// In namespace ctol rather than with a using-directive: the tests compile in unity batches, where
+// ctol::Run would meet the Run of another test file.
+namespace ctol {
 namespace {
 
-using namespace ctol;
-
 struct AccuracyCase {
-  Plant plant{dc8_default()};
+  Plant plant;
   std::unique_ptr<Controller> controller;
   State start;
+  SimulationOptions options;
 };
 
-// Fig 2 (feedback only, speed step 100 -> 130 m/s) or Fig 6 (feedforward, printed start), with
-// the printed gains, as the figures fly them.
+// Fig 2 (feedback only) or Fig 6 (feedforward), from the figures' scenario files and designed as
+// every run is designed, in the scenario's context.
 AccuracyCase accuracy_case(bool feedforward) {
-  AccuracyCase c;
-  const ScaledModel& model = c.plant.model();
-  if (!feedforward) {
-    const auto command = std::make_shared<const NoeManeuver>(
-        NoeParameters{.speed_mps = 130.0, .speed_before_mps = 100.0});
-    c.controller = std::make_unique<TrackingController>(
-        model, command, printed_gains_feedback_only(),
-        std::make_shared<const ConstantPitchReference>(trim_level_flight(model, 130.0).theta));
-    c.start = trim_level_flight(model, 100.0).state;
-  } else {
-    const auto command = std::make_shared<const NoeManeuver>();
-    const InternalDynamics dynamics(model, command, 130.0);
-    c.controller = std::make_unique<TrackingController>(
-        model, command, printed_gains_with_feedforward(),
-        std::make_shared<const BoundedPitchReference>(invert_picard(dynamics)));
-    c.start << 0.0, 130.0 / model.g, 0.0, 0.0, 0.0227, 0.0;
-  }
-  return c;
+  const Scenario scenario =
+      read_scenario_file(std::filesystem::path(CTOL_SOURCE_DIR) /
+                         (feedforward ? "scenarios/fig6.json" : "scenarios/fig2.json"));
+  const RunController controller =
+      registered_controller(feedforward ? "feedforward_feedback" : "feedback_only");
+  return {flown_plant(scenario), controller.make(design_context(scenario)), initial_state(scenario),
+          simulation_options(scenario)};
 }
 
-std::vector<double> total_errors_with(const AccuracyCase& c, OdeMethod method, double rtol) {
-  SimulationOptions options;
-  options.duration_s = 120.0;
+std::vector<double> total_errors_with(const AccuracyCase& c, OdeMethod method, double rtol,
+                                      OdeInterpolant interpolant = OdeInterpolant::method) {
+  SimulationOptions options = c.options;
   options.record = SampleRecord::state;
   options.ode.method = method;
   options.ode.relative_tolerance = rtol;
+  options.ode.interpolant = interpolant;
   const SimulationResult r = simulate_closed_loop(c.plant, *c.controller, c.start, options);
   std::vector<double> errors;
   for (const TrajectorySample& s : r.samples) errors.push_back(total_error_m(s, c.plant.model().g));
@@ -85,5 +78,15 @@ TEST_CASE("equal accuracy: verner7 and dop853 at their tolerances match the figu
     CHECK(figures < 1e-8);  // the figures' own integration error, as docs/performance.md gives it
     CHECK(verner7 <= figures);
     CHECK(dop853 <= figures);
+    if (feedforward) {
+      const double free = largest_deviation(
+          total_errors_with(c, OdeMethod::verner7, verner7_free_feedforward_equal_accuracy_rtol,
+                            OdeInterpolant::free),
+          reference);
+      CAPTURE(free);
+      CHECK(free <= figures);
+    }
   }
 }
+
+}  // namespace ctol

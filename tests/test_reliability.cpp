@@ -33,7 +33,7 @@ namespace {
 using Catch::Matchers::Contains;
 using nlohmann::json;
 
-struct Run {
+struct ShellRun {
   int exit_code;
   std::string out, err;
   double cpu_seconds;  // of everything the command line ran: not stretched by a loaded machine
@@ -46,7 +46,7 @@ std::string contents(const std::filesystem::path& path) {
 }
 
 // Runs a shell command line; -1 as the exit code when it died of a signal.
-Run run(const TemporaryFolder& folder, const std::string& command_line) {
+ShellRun run(const TemporaryFolder& folder, const std::string& command_line) {
   test_support::ProgramRun r = test_support::run_shell(folder.path(), command_line);
   return {r.exit_code, std::move(r.stdout_text), std::move(r.stderr_text), r.cpu_seconds};
 }
@@ -135,8 +135,8 @@ TEST_CASE("reliability: the file writer refuses a device, FIFO, folder or symbol
   CHECK(entries == 4);  // fifo, dir, theirs.txt, link
 
   // The program: --write-aircraft into a FIFO fails with one line and leaves it a FIFO.
-  const Run r = run(folder, fmt::format("timeout 60 {} --smoke --write-aircraft 1 {}",
-                                        program("robustness"), fifo.string()));
+  const ShellRun r = run(folder, fmt::format("timeout 60 {} --smoke --write-aircraft 1 {}",
+                                             program("robustness"), fifo.string()));
   CHECK(r.exit_code == 1);
   CHECK(lines_of(r.err) == 1);
   CHECK_THAT(r.err, Contains("not a regular file"));
@@ -183,7 +183,8 @@ TEST_CASE("reliability: sizes that wrap, negative counts and seeds out of range 
       {"envelope", "--threads 100000"},
   };
   for (const auto& [name, bad] : cases) {
-    const Run r = run(folder, fmt::format("timeout 120 {} {} --out {}", program(name), bad, out));
+    const ShellRun r =
+        run(folder, fmt::format("timeout 120 {} {} --out {}", program(name), bad, out));
     INFO(name << " " << bad << ": " << r.err);
     CHECK(r.exit_code == 2);
     CHECK(lines_of(r.err) == 1);
@@ -193,7 +194,8 @@ TEST_CASE("reliability: sizes that wrap, negative counts and seeds out of range 
     CHECK(!std::filesystem::exists(out));
   }
   // Too many cases for one run: the message says how to run it in shards.
-  const Run big = run(folder, fmt::format("{} --grid 1000x200 --out {}", program("envelope"), out));
+  const ShellRun big =
+      run(folder, fmt::format("{} --grid 1000x200 --out {}", program("envelope"), out));
   CHECK(big.exit_code == 2);
   CHECK_THAT(big.err, Contains("shards"));
   CHECK_NOTHROW(ctol::check_sweep_size(200000, ctol::Shard{1, 2}));
@@ -225,7 +227,7 @@ TEST_CASE("reliability: a value outside its range is a bad command line (exit 2)
       {"envelope", "--tail nan"},
   };
   for (const auto& [name, bad] : cases) {
-    const Run r = run(folder, fmt::format("{} {} --out {}", program(name), bad, out));
+    const ShellRun r = run(folder, fmt::format("{} {} --out {}", program(name), bad, out));
     INFO(name << " " << bad << ": " << r.err);
     CHECK(r.exit_code == 2);
     CHECK(lines_of(r.err) == 1);
@@ -247,7 +249,7 @@ TEST_CASE("reliability: an argument with a line break still gives one line of er
        fmt::format("--out {}/m $'{}/no\\nshard'", folder.path().string(), folder.path().string())},
   };
   for (const auto& [name, args] : cases) {
-    const Run r = run(folder, fmt::format("bash -c \"{} {}\"", program(name), args));
+    const ShellRun r = run(folder, fmt::format("bash -c \"{} {}\"", program(name), args));
     INFO(name << " " << args << ": " << r.err);
     CHECK(r.exit_code != 0);
     CHECK(lines_of(r.err) == 1);
@@ -273,7 +275,7 @@ TEST_CASE("reliability: every JSON read has a depth limit and no NUL byte", "[re
   const auto paper = folder / "paper.json";
   std::ofstream(paper) << "{\"entries\": " << std::string(100000, '[') << std::string(100000, ']')
                        << "}";
-  const Run r =
+  const ShellRun r =
       run(folder, fmt::format("{} --paper {} --results {} --out {}", program("check"),
                               paper.string(), folder.path().string(), folder.path().string()));
   CHECK(r.exit_code == 1);
@@ -284,8 +286,9 @@ TEST_CASE("reliability: every JSON read has a depth limit and no NUL byte", "[re
     std::filesystem::create_directories(results / name);
     std::filesystem::copy_file(deep, results / name / "metrics.json");
   }
-  const Run deep_results = run(folder, fmt::format("{} --results {} --out {}", program("check"),
-                                                   results.string(), folder.path().string()));
+  const ShellRun deep_results =
+      run(folder, fmt::format("{} --results {} --out {}", program("check"), results.string(),
+                              folder.path().string()));
   CHECK(deep_results.exit_code == 1);
   CHECK_THAT(deep_results.err, Contains("nested deeper than"));
 }
@@ -297,7 +300,7 @@ TEST_CASE("reliability: the aircraft reader refuses a FIFO at once, and text aft
   make_fifo(fifo);
   CHECK_THROWS_WITH(ctol::read_aircraft_file(fifo), Contains("not a regular file"));
   CHECK_THROWS_AS(ctol::read_aircraft_file(folder.path()), ctol::InputError);
-  const Run r =
+  const ShellRun r =
       run(folder, fmt::format("timeout 60 {} --smoke --aircraft {} --out {}/out",
                               program("envelope"), fifo.string(), folder.path().string()));
   CHECK(r.exit_code != 124);  // not blocked until the timeout
@@ -395,8 +398,8 @@ TEST_CASE("reliability: --out '.', 'D/.' and 'D/sub/..' put the restart file bes
   std::filesystem::create_directories(folder / "D");
   for (const std::string& out : {f + "/D/.", f + "/D/sub/..", std::string(".")}) {
     const std::string in = out == "." ? f + "/D" : f;
-    const Run r = run(folder, fmt::format("cd {} && {} --smoke --grid 1x1 --out {}", in,
-                                          program("envelope"), out));
+    const ShellRun r = run(folder, fmt::format("cd {} && {} --smoke --grid 1x1 --out {}", in,
+                                               program("envelope"), out));
     INFO(out << ": " << r.err);
     CHECK(r.exit_code == 0);
     CHECK(std::filesystem::exists(folder / "D" / "cells.csv"));
@@ -426,7 +429,7 @@ TEST_CASE(
             << "\n";
     partial << contents(folder / "D" / "rows.jsonl");
   }
-  const Run other =
+  const ShellRun other =
       run(folder, fmt::format("{} --smoke --grid 1x1 --out {}/D", program("envelope"), f));
   INFO(other.err);
   CHECK(other.exit_code == 0);
@@ -436,7 +439,7 @@ TEST_CASE(
   std::ofstream(folder / "D.partial.jsonl")
       << R"({"cases":4,"ctol_sweep":1,"fingerprint":"0","shard":"0/1","study":"envelope"})"
       << "\n";
-  const Run refused =
+  const ShellRun refused =
       run(folder, fmt::format("{} --smoke --grid 1x1 --out {}/D", program("envelope"), f));
   CHECK(refused.exit_code == 1);
   CHECK_THAT(refused.err, Contains("other settings"));
@@ -445,18 +448,19 @@ TEST_CASE(
 TEST_CASE("reliability: --smoke keeps every option given with it", "[reliability]") {
   const TemporaryFolder folder;
   const std::string f = folder.path().string();
-  const Run envelope = run(folder, fmt::format("{} --smoke --grid 1x1 --height-min 60 --height-max "
-                                               "70 --duration-min 21 --duration-max 22 --tail 2 "
-                                               "--out {}/e",
-                                               program("envelope"), f));
+  const ShellRun envelope =
+      run(folder, fmt::format("{} --smoke --grid 1x1 --height-min 60 --height-max "
+                              "70 --duration-min 21 --duration-max 22 --tail 2 "
+                              "--out {}/e",
+                              program("envelope"), f));
   REQUIRE(envelope.exit_code == 0);
   const json settings = ctol::read_json(folder / "e" / "metrics.json")["settings"];
   CHECK(settings["height_m"] == json({60.0, 70.0}));
   CHECK(settings["duration_s"] == json({21.0, 22.0}));
   CHECK(settings["tail_s"] == 2.0);
   const auto row_of = [&](const std::string& options) {
-    const Run r = run(folder, fmt::format("{} --smoke --ideal-only --only-case 1 {}",
-                                          program("robustness"), options));
+    const ShellRun r = run(folder, fmt::format("{} --smoke --ideal-only --only-case 1 {}",
+                                               program("robustness"), options));
     REQUIRE(r.exit_code == 0);
     return json::parse(r.out);
   };
@@ -514,14 +518,14 @@ TEST_CASE("reliability: merge --smoke commits its folder whole and refuses a use
   const TemporaryFolder folder;
   std::filesystem::create_directories(folder / "notes");
   std::ofstream(folder / "notes" / "ideas.txt") << "mine\n";
-  const Run refused = run(
+  const ShellRun refused = run(
       folder, fmt::format("{} --smoke --out {}/notes", program("merge"), folder.path().string()));
   CHECK(refused.exit_code == 1);
   CHECK(lines_of(refused.err) == 1);
   CHECK(contents(folder / "notes" / "ideas.txt") == "mine\n");
   CHECK(!std::filesystem::exists(folder / "notes" / "whole"));
   CHECK(!std::filesystem::exists(folder / "notes" / "shard0"));
-  const Run fresh =
+  const ShellRun fresh =
       run(folder, fmt::format("{} --smoke --out {}/m", program("merge"), folder.path().string()));
   INFO(fresh.err);
   CHECK(fresh.exit_code == 0);
@@ -534,7 +538,7 @@ TEST_CASE("reliability: merge names a shard folder given twice as a repeat", "[r
   const TemporaryFolder folder;
   const std::string f = folder.path().string();
   REQUIRE(run(folder, fmt::format("{} --smoke --out {}/m", program("merge"), f)).exit_code == 0);
-  const Run twice = run(
+  const ShellRun twice = run(
       folder, fmt::format("{} --out {}/out {}/m/shard0 {}/m/shard0", program("merge"), f, f, f));
   CHECK(twice.exit_code == 1);
   CHECK(lines_of(twice.err) == 1);
@@ -584,7 +588,7 @@ TEST_CASE("reliability: an error on one MPI rank ends every rank, printed once",
       << R"({"cases":4,"ctol_sweep":1,"fingerprint":"0","shard":"0/1","study":"envelope"})"
       << "\n";
   for (const std::string& out : {f + "/notes", f + "/plain", f + "/other"}) {
-    const Run r = run(
+    const ShellRun r = run(
         folder, fmt::format("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
                             "ASAN_OPTIONS=detect_leaks=0 timeout 120 {} --oversubscribe -np 2 {} "
                             "--mpi --smoke --grid 3x2 --out {}",

@@ -14,6 +14,10 @@ namespace ctol {
 // (tests/test_equal_accuracy.cpp; the work-precision data in docs/performance.md).
 inline constexpr double verner7_equal_accuracy_rtol = 1e-6;
 inline constexpr double dop853_equal_accuracy_rtol = 1e-8;
+// verner7 with its free interpolant (OdeInterpolant::free) on the Fig 6 run alone: at least as
+// accurate there at rtol 1e-5 (on Fig 2 it needs 10^-7.5, more work than the pair's own
+// interpolant).
+inline constexpr double verner7_free_feedforward_equal_accuracy_rtol = 1e-5;
 
 // A study's integrator setting is a registered integrator's name (every run with its default
 // tolerances) or this one: per run, the fastest setting at least as accurate as the figures':
