@@ -432,27 +432,34 @@ TEST_CASE("the scoreboard over 2 MPI ranks gives the files of one thread", "[sco
 
 TEST_CASE("the board's table marks the counts of a controller whose counts depend on the BLAS",
           "[scoreboard]") {
-  REQUIRE(ControllerRegistry::instance().find("nonlinear_mpc").counts_depend_on_blas);
   REQUIRE_FALSE(ControllerRegistry::instance().find("feedback_only").counts_depend_on_blas);
-  ScoreboardRow mpc, feedback, outside;
-  mpc.scenario = feedback.scenario = outside.scenario = "fig6";
-  mpc.method = "nonlinear_mpc";
-  feedback.method = "feedback_only";
-  outside.method = "a_controller_of_outside_code";
-  for (ScoreboardRow* row : {&mpc, &feedback, &outside}) {
-    row->steps = 11084;
-    row->rhs_evaluations = 29454;
+  const auto row_of = [](const std::string& method, bool started) {
+    ScoreboardRow row;
+    row.scenario = "fig6";
+    row.method = method;
+    if (started) {
+      row.steps = 11084;
+      row.rhs_evaluations = 29454;
+    }
+    return row;
+  };
+  std::vector<ScoreboardRow> rows = {row_of("feedback_only", true),
+                                     row_of("a_controller_of_outside_code", true),
+                                     row_of("feedback_only", false)};
+  std::vector<std::string> ends = {"| 11084 | 29454 |", "| 11084 | 29454 |", "| - | - |"};
+#ifdef CTOL_HAVE_IPOPT
+  REQUIRE(ControllerRegistry::instance().find("nonlinear_mpc").counts_depend_on_blas);
+  rows.push_back(row_of("nonlinear_mpc", true));
+  ends.push_back("| ~11084 | ~29454 |");
+  rows.push_back(row_of("nonlinear_mpc", false));
+  ends.push_back("| - | - |");
+#endif
+  std::istringstream lines(scoreboard_markdown(rows));
+  std::vector<std::string> table;
+  for (std::string line; std::getline(lines, line);) table.push_back(line);
+  REQUIRE(table.size() == rows.size() + 2);  // the header and its rule first
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    INFO(table[i + 2]);
+    CHECK(table[i + 2].ends_with(ends[i]));
   }
-  ScoreboardRow unstarted = mpc;
-  unstarted.steps.reset();
-  unstarted.rhs_evaluations.reset();
-  const std::string table = scoreboard_markdown({mpc, feedback, outside, unstarted});
-  std::istringstream lines(table);
-  std::vector<std::string> rows;
-  for (std::string line; std::getline(lines, line);) rows.push_back(line);
-  REQUIRE(rows.size() == 6);
-  CHECK(rows[2].ends_with("| ~11084 | ~29454 |"));
-  CHECK(rows[3].ends_with("| 11084 | 29454 |"));
-  CHECK(rows[4].ends_with("| 11084 | 29454 |"));
-  CHECK(rows[5].ends_with("| - | - |"));
 }

@@ -222,8 +222,13 @@ TEST_CASE("scoreboard --skip-methods runs every registered controller but those 
           "[scoreboard]") {
   const TemporaryFolder folder;
   const std::string board = one_scenario_board(folder);
-  const test_support::ProgramRun run =
-      test_support::run_shell(folder.path(), board + " --skip-methods nonlinear_mpc,feedback_only");
+#ifdef CTOL_HAVE_IPOPT
+  const std::vector<std::string> skipped = {"nonlinear_mpc", "feedback_only"};  // MPC for time
+#else
+  const std::vector<std::string> skipped = {"feedback_only"};  // no nonlinear_mpc in this build
+#endif
+  const test_support::ProgramRun run = test_support::run_shell(
+      folder.path(), fmt::format("{} --skip-methods {}", board, fmt::join(skipped, ",")));
   REQUIRE(run.exit_code == 0);
   // The program's registry, from its --list-methods: a name per line that does not start blank.
   const test_support::ProgramRun listed =
@@ -236,8 +241,7 @@ TEST_CASE("scoreboard --skip-methods runs every registered controller but those 
   }
   REQUIRE(registered.size() >= 3);
   std::vector<std::string> expected = registered;
-  std::erase(expected, "nonlinear_mpc");
-  std::erase(expected, "feedback_only");
+  for (const std::string& name : skipped) std::erase(expected, name);
   const json results = read_json(folder / "board" / "results.json");
   CHECK(results.at("methods").get<std::vector<std::string>>() == expected);
   CHECK(results.at("rows").size() == expected.size());
@@ -262,7 +266,7 @@ TEST_CASE("scoreboard --verify refuses the options it does not use (exit 2)", "[
   std::ofstream(folder / "results.json") << "{}";
   const std::string verify =
       fmt::format("{} --verify {}", program("scoreboard"), (folder / "results.json").string());
-  for (const char* option : {"--methods feedback_only", "--skip-methods nonlinear_mpc",
+  for (const char* option : {"--methods feedback_only", "--skip-methods naive_inversion",
                              "--scenarios fig6", "--out somewhere", "--pin", "--list-methods"}) {
     INFO(option);
     const test_support::ProgramRun r =
