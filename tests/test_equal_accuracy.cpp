@@ -5,12 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <memory>
 #include <vector>
 
 #include <catch2/catch.hpp>
 
-#include "ctol/scenario/design_context.hpp"
+#include "ctol/scenario/flight.hpp"
 #include "ctol/scenario/run.hpp"
 #include "ctol/scenario/scenario.hpp"
 #include "ctol/simulation/simulation.hpp"
@@ -21,35 +20,23 @@
 namespace ctol {
 namespace {
 
-struct AccuracyCase {
-  Plant plant;
-  std::unique_ptr<Controller> controller;
-  State start;
-  SimulationOptions options;
-};
-
-// Fig 2 (feedback only) or Fig 6 (feedforward), from the figures' scenario files and designed as
-// every run is designed, in the scenario's context.
-AccuracyCase accuracy_case(bool feedforward) {
-  const Scenario scenario =
+// Fig 2 (feedback only) or Fig 6 (feedforward) from the figures' scenario files, flown as every
+// run is flown (fly), with `method` at `rtol`: the total error at every output.
+std::vector<double> total_errors_with(bool feedforward, OdeMethod method, double rtol,
+                                      OdeInterpolant interpolant = OdeInterpolant::method) {
+  Scenario scenario =
       read_scenario_file(std::filesystem::path(CTOL_SOURCE_DIR) /
                          (feedforward ? "scenarios/fig6.json" : "scenarios/fig2.json"));
-  const RunController controller =
-      registered_controller(feedforward ? "feedforward_feedback" : "feedback_only");
-  return {flown_plant(scenario), controller.make(design_context(scenario)), initial_state(scenario),
-          simulation_options(scenario)};
-}
-
-std::vector<double> total_errors_with(const AccuracyCase& c, OdeMethod method, double rtol,
-                                      OdeInterpolant interpolant = OdeInterpolant::method) {
-  SimulationOptions options = c.options;
-  options.record = SampleRecord::state;
-  options.ode.method = method;
-  options.ode.relative_tolerance = rtol;
-  options.ode.interpolant = interpolant;
-  const SimulationResult r = simulate_closed_loop(c.plant, *c.controller, c.start, options);
+  scenario.ode.method = method;
+  scenario.ode.relative_tolerance = rtol;
+  scenario.ode.interpolant = interpolant;
+  const Flight flight = fly(make_run(
+      scenario, registered_controller(feedforward ? "feedforward_feedback" : "feedback_only")));
+  REQUIRE(flight.result);
   std::vector<double> errors;
-  for (const TrajectorySample& s : r.samples) errors.push_back(total_error_m(s, c.plant.model().g));
+  for (const TrajectorySample& s : flight.result->samples) {
+    errors.push_back(total_error_m(s, flight.plant.model().g));
+  }
   return errors;
 }
 
@@ -66,22 +53,21 @@ TEST_CASE("equal accuracy: verner7 and dop853 at their tolerances match the figu
           "[simulation][slow]") {
   for (const bool feedforward : {false, true}) {
     CAPTURE(feedforward);
-    const AccuracyCase c = accuracy_case(feedforward);
-    const std::vector<double> reference = total_errors_with(c, OdeMethod::adams, 1e-13);
+    const std::vector<double> reference = total_errors_with(feedforward, OdeMethod::adams, 1e-13);
     const double figures =
-        largest_deviation(total_errors_with(c, OdeMethod::adams, 1e-10), reference);
+        largest_deviation(total_errors_with(feedforward, OdeMethod::adams, 1e-10), reference);
     const double verner7 = largest_deviation(
-        total_errors_with(c, OdeMethod::verner7, verner7_equal_accuracy_rtol), reference);
+        total_errors_with(feedforward, OdeMethod::verner7, verner7_equal_accuracy_rtol), reference);
     const double dop853 = largest_deviation(
-        total_errors_with(c, OdeMethod::dop853, dop853_equal_accuracy_rtol), reference);
+        total_errors_with(feedforward, OdeMethod::dop853, dop853_equal_accuracy_rtol), reference);
     CAPTURE(figures, verner7, dop853);
     CHECK(figures < 1e-8);  // the figures' own integration error, as docs/performance.md gives it
     CHECK(verner7 <= figures);
     CHECK(dop853 <= figures);
     if (feedforward) {
       const double free = largest_deviation(
-          total_errors_with(c, OdeMethod::verner7, verner7_free_feedforward_equal_accuracy_rtol,
-                            OdeInterpolant::free),
+          total_errors_with(feedforward, OdeMethod::verner7,
+                            verner7_free_feedforward_equal_accuracy_rtol, OdeInterpolant::free),
           reference);
       CAPTURE(free);
       CHECK(free <= figures);
