@@ -7,6 +7,8 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -22,6 +24,8 @@
 #include "ctol/model/aircraft.hpp"
 #include "ctol/reference/commands.hpp"
 #include "ctol/studies/envelope_study.hpp"
+
+#include "../core/src/inversion/picard_on_grid.hpp"
 
 using namespace ctol;
 using nlohmann::json;
@@ -106,6 +110,124 @@ TEST_CASE("preview window: along the NOE the error falls at the saddle's rate", 
     CHECK(rate < 1.2 * lu);
   }
   CHECK(errors.back() < 1e-6);
+}
+
+TEST_CASE("preview window: a first iterate near the solution converges to it in fewer passes",
+          "[preview]") {
+  const InternalDynamics dynamics(scale(dc8_default()), paper_noe(), 130.0);
+  const BoundedSolution from_trim = invert_window(dynamics, 30.0, 2.0, 1e-3);
+  // The window one interval before, at the same times: as near as a preview's windows are.
+  const BoundedSolution before = invert_window(dynamics, 29.98, 2.0, 1e-3);
+  int calls = 0;
+  const FirstIterate shifted = [&](const InversionGrid& grid, std::span<double> theta,
+                                   std::span<double> theta_dot) {
+    ++calls;
+    REQUIRE(theta.size() == grid.t.size());
+    CHECK(theta[0] == dynamics.trim_theta());  // called on trim
+    const BoundedPitchReference reference(before);
+    for (std::size_t i = 0; i < grid.t.size(); ++i) {
+      const PitchReferencePoint p = reference.at(grid.t[i]);
+      theta[i] = p.theta;
+      theta_dot[i] = p.theta_dot;
+    }
+  };
+  const BoundedSolution warm = invert_window(dynamics, 30.0, 2.0, 1e-3, {}, shifted);
+  CHECK(calls == 1);
+  INFO("passes from trim " << from_trim.history.size() << ", from the window before "
+                           << warm.history.size());
+  CHECK(warm.history.size() < from_trim.history.size());
+  REQUIRE(warm.grid.t == from_trim.grid.t);
+  double largest = 0.0;
+  for (std::size_t i = 0; i < warm.theta.size(); ++i)
+    largest = std::max(largest, std::abs(warm.theta[i] - from_trim.theta[i]));
+  // Both stop once a pass moves theta by less than the tolerance, 1e-10 rad.
+  CHECK(largest < 1e-10);
+}
+
+TEST_CASE("preview window: theta'' on the nodes kept only, the same as on the whole window",
+          "[preview]") {
+  const InternalDynamics dynamics(scale(dc8_default()), paper_noe(), 130.0);
+  // The preview's options: a residual needs theta'' at every node.
+  const InversionOptions options{.compute_residual = false};
+  // Kept parts ending inside a segment, and at the knot t = 0, where theta'' jumps.
+  for (const auto& [start, until] : {std::pair{10.0, 10.05}, std::pair{-0.04, 0.0}}) {
+    const BoundedSolution whole = invert_window(dynamics, start, 2.0, 1e-3, options);
+    const BoundedSolution part = invert_window(dynamics, start, 2.0, 1e-3, options, {}, until);
+    const std::size_t n = nodes_until(whole.grid.t, until);
+    INFO("window from " << start << " s, kept to " << until << " s: " << n << " nodes");
+    CHECK(whole.grid.t[n - 1] >= until);
+    CHECK(whole.grid.t[n - 2] < until);
+    CHECK(part.theta == whole.theta);
+    REQUIRE(part.theta_ddot_left.size() == n);
+    REQUIRE(part.theta_ddot_right.size() == n);
+    CHECK(std::equal(part.theta_ddot_left.begin(), part.theta_ddot_left.end(),
+                     whole.theta_ddot_left.begin()));
+    CHECK(std::equal(part.theta_ddot_right.begin(), part.theta_ddot_right.end(),
+                     whole.theta_ddot_right.begin()));
+  }
+  const BoundedSolution at_knot = invert_window(dynamics, -0.04, 2.0, 1e-3);
+  const std::size_t knot = nodes_until(at_knot.grid.t, 0.0) - 1;
+  CHECK(at_knot.grid.t[knot] == 0.0);
+  CHECK(at_knot.theta_ddot_left[knot] != at_knot.theta_ddot_right[knot]);
+}
+
+TEST_CASE("preview window: on a slice of a grid shared by all windows, as on its own grid",
+          "[preview]") {
+  const InternalDynamics dynamics(scale(dc8_default()), paper_noe(), 130.0);
+  const std::vector<double> breaks = dynamics.breakpoints();
+  SharedGridPoints shared(dynamics, make_inversion_grid(-3.0, 130.0, breaks, 0.01));
+  const InversionOptions options{.compute_residual = false};
+  // Windows inside the manoeuvre and with its start or its end inside them.
+  for (const double start : {-1.0, 30.0, 118.5}) {
+    InversionGrid own = make_inversion_grid(start, start + 2.0, breaks, 0.01);
+    InversionGrid slice = own;
+    const std::optional<std::size_t> offset = shared.match(slice);
+    REQUIRE(offset);
+    double moved = 0.0;  // the slice's nodes are the shared grid's, to rounding the window's
+    for (std::size_t i = 0; i < own.t.size(); ++i) {
+      CHECK(slice.t[i] == shared.grid().t[*offset + i]);
+      moved = std::max(moved, std::abs(slice.t[i] - own.t[i]));
+    }
+    CHECK(moved < 1e-12);
+    const BoundedSolution alone = picard_on_grid(dynamics, own, 1e-3, options);
+    PicardWindow window;
+    window.shared = &shared;
+    window.offset = *offset;
+    const BoundedSolution sliced = picard_on_grid(dynamics, slice, 1e-3, options, window);
+    double largest = 0.0;
+    for (std::size_t i = 0; i < alone.theta.size(); ++i)
+      largest = std::max(largest, std::abs(sliced.theta[i] - alone.theta[i]));
+    INFO("window from " << start << " s: nodes moved by " << moved << " s, theta by " << largest);
+    CHECK(largest < 1e-13);
+    // At the same nodes, F from the shared points is F from the window's own, bit for bit.
+    BoundedSolution a = sliced, b = sliced;
+    GridSecondDerivatives(dynamics, slice).fill(a);
+    GridSecondDerivatives(shared, *offset, slice).fill(b);
+    CHECK(a.theta_ddot_right == b.theta_ddot_right);
+    CHECK(a.theta_ddot_left == b.theta_ddot_left);
+  }
+  // No slice: a start off the grid's nodes, or knots that are not the grid's.
+  InversionGrid off_nodes = make_inversion_grid(30.005, 32.005, breaks, 0.01);
+  CHECK_FALSE(shared.match(off_nodes));
+  SharedGridPoints without_knots(dynamics, make_inversion_grid(-3.0, 130.0, {}, 0.01));
+  InversionGrid with_knot = make_inversion_grid(-1.0, 1.0, breaks, 0.01);
+  CHECK_FALSE(without_knots.match(with_knot));
+}
+
+TEST_CASE("preview reference: along the NOE each window takes about one Picard pass", "[preview]") {
+  // Each window starts from the three before it, extrapolated: one pass then moves theta by
+  // less than the tolerance wherever no breakpoint enters or leaves the window.
+  const InternalDynamics dynamics(scale(dc8_default()), paper_noe(), 130.0);
+  const PreviewPitchReference reference(dynamics, {.preview_s = 2.0, .interval_s = 0.02});
+  const double passes_per_window =
+      static_cast<double>(reference.total_iterations()) / static_cast<double>(reference.windows());
+  INFO(reference.windows() << " windows, " << reference.total_iterations() << " passes, at most "
+                           << reference.max_iterations());
+  CHECK(reference.windows() > 6000);
+  CHECK(passes_per_window < 1.2);
+  // The windows from trim alone take 4 to 6 passes each.
+  const InversionOptions options = reference.options().inversion;
+  CHECK(invert_window(dynamics, 30.0, 2.0, 0.0, options).history.size() >= 4);
 }
 
 TEST_CASE("preview reference: tends to the noncausal theta* as Tp grows, at the saddle's rate",

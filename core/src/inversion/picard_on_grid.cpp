@@ -328,31 +328,11 @@ void check_picard_options(const InversionOptions& options) {
   }
 }
 
-}  // namespace
-
-BoundedSolution invert_picard(const SaddleDynamics& d, const InversionOptions& options) {
-  check_picard_options(options);
-  return picard_on_grid(d, inversion_grid_for(d, options.step_s, options.truncation_tolerance), 0.0,
-                        options);
-}
-
-BoundedSolution picard_on_grid(const SaddleDynamics& d, InversionGrid grid, double stable_start,
-                               const InversionOptions& options) {
-  check_picard_options(options);
-  BoundedSolution solution;
-  solution.method = "picard";
-  solution.trim_theta = d.trim_theta();
-  solution.grid = std::move(grid);
-  const std::size_t n = solution.grid.t.size();
-  NoncausalKernel kernel(d, solution.grid, options.stencil_points);
-  // The result's storage from the pool: pages touched already (scratch_buffers.hpp).
-  solution.theta = take_scratch<double>(n);
-  solution.theta_dot = take_scratch<double>(n);
-  solution.theta_ddot_right = take_scratch<double>(n);
-  solution.theta_ddot_left = take_scratch<double>(n);
-  solution.theta.assign(n, kernel.split().theta0);
-  solution.theta_dot.assign(n, 0.0);
-  GridSecondDerivatives second_derivatives(d, solution.grid);
+// The Picard passes on `solution` (its grid and first iterate set) until an update is below the
+// tolerance; InversionError when they do not converge or diverge.
+void iterate(const SaddleDynamics& d, const InversionOptions& options, double stable_start,
+             NoncausalKernel& kernel, GridSecondDerivatives& second_derivatives,
+             BoundedSolution& solution) {
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
     second_derivatives.evaluate(solution);  // F of this iterate, both sides of each knot
     // The residual of (41) of the iterate before, from the F just evaluated at its grid values.
@@ -381,9 +361,58 @@ BoundedSolution picard_on_grid(const SaddleDynamics& d, InversionGrid grid, doub
           updates_of(solution.history));
     }
   }
-  second_derivatives.fill(solution);  // theta'' of the result
+}
+
+}  // namespace
+
+BoundedSolution invert_picard(const SaddleDynamics& d, const InversionOptions& options) {
+  check_picard_options(options);
+  return picard_on_grid(d, inversion_grid_for(d, options.step_s, options.truncation_tolerance), 0.0,
+                        options);
+}
+
+BoundedSolution picard_on_grid(const SaddleDynamics& d, InversionGrid grid, double stable_start,
+                               const InversionOptions& options, const PicardWindow& window) {
+  check_picard_options(options);
+  BoundedSolution solution;
+  solution.method = "picard";
+  solution.trim_theta = d.trim_theta();
+  solution.grid = std::move(grid);
+  const std::size_t n = solution.grid.t.size();
+  NoncausalKernel kernel(d, solution.grid, options.stencil_points);
+  // The result's storage from the pool: pages touched already (scratch_buffers.hpp).
+  solution.theta = take_scratch<double>(n);
+  solution.theta_dot = take_scratch<double>(n);
+  solution.theta_ddot_right = take_scratch<double>(n);
+  solution.theta_ddot_left = take_scratch<double>(n);
+  solution.theta.assign(n, kernel.split().theta0);
+  solution.theta_dot.assign(n, 0.0);
+  if (window.first_iterate) {
+    window.first_iterate(solution.grid, solution.theta, solution.theta_dot);
+  }
+  // F at the nodes, of each iterate, and of the result's start alone (where that is what the
+  // caller keeps and no residual needs F at every node).
+  const auto second_derivatives_on = [&](std::size_t nodes) {
+    return window.shared
+               ? GridSecondDerivatives(*window.shared, window.offset, solution.grid, nodes)
+               : GridSecondDerivatives(d, solution.grid, nodes);
+  };
+  const std::size_t kept = window.second_derivative_nodes;
+  GridSecondDerivatives second_derivatives = second_derivatives_on(n);
+  iterate(d, options, stable_start, kernel, second_derivatives, solution);
+  // theta'' of the result; of its start only where that is all the caller keeps (the residual
+  // needs F at every node).
+  if (kept < n && !options.compute_residual) {
+    second_derivatives_on(kept).fill(solution);
+  } else {
+    second_derivatives.fill(solution);
+  }
   if (options.compute_residual) {
     solution.history.back().residual_41 = inversion_residual_from_right_values(d, solution);
+  }
+  if (kept < n) {
+    solution.theta_ddot_right.resize(kept);
+    solution.theta_ddot_left.resize(kept);
   }
   return solution;
 }

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
+#include <functional>
+#include <span>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -19,8 +22,20 @@ SaddleModes saddle_modes(const SaddleDynamics& d, double theta, double theta_dot
   return {(lu * deviation - theta_dot) / (lu - ls), (theta_dot - ls * deviation) / (lu - ls)};
 }
 
-BoundedSolution invert_window(const SaddleDynamics& d, double start_s, double preview_s,
-                              double stable_start, const InversionOptions& options) {
+std::size_t nodes_until(const std::vector<double>& nodes, double until) {
+  std::size_t keep = 1;
+  while (keep + 1 < nodes.size() && nodes[keep] < until) ++keep;
+  return std::min(keep + 1, nodes.size());
+}
+
+namespace {
+
+// The window [start_s, start_s + preview_s] on its grid, or on the slice of `shared`'s grid that
+// is that grid node for node where there is one (SharedGridPoints::match).
+BoundedSolution solve_window(const SaddleDynamics& d, double start_s, double preview_s,
+                             double stable_start, const InversionOptions& options,
+                             const FirstIterate& first_iterate, double second_derivatives_until_s,
+                             SharedGridPoints* shared) {
   if (!std::isfinite(start_s) || !(preview_s > 0.0) || !std::isfinite(preview_s) ||
       !std::isfinite(stable_start)) {
     throw InputError(fmt::format(
@@ -28,11 +43,29 @@ BoundedSolution invert_window(const SaddleDynamics& d, double start_s, double pr
         "{})",
         start_s, preview_s, stable_start));
   }
-  BoundedSolution solution = picard_on_grid(
-      d, make_inversion_grid(start_s, start_s + preview_s, d.breakpoints(), options.step_s),
-      stable_start, options);
+  InversionGrid grid =
+      make_inversion_grid(start_s, start_s + preview_s, d.breakpoints(), options.step_s);
+  PicardWindow window{.first_iterate = first_iterate,
+                      .second_derivative_nodes = nodes_until(grid.t, second_derivatives_until_s)};
+  if (shared) {
+    if (const std::optional<std::size_t> offset = shared->match(grid)) {
+      window.shared = shared;
+      window.offset = *offset;
+    }
+  }
+  BoundedSolution solution = picard_on_grid(d, std::move(grid), stable_start, options, window);
   solution.method = "picard_window";
   return solution;
+}
+
+}  // namespace
+
+BoundedSolution invert_window(const SaddleDynamics& d, double start_s, double preview_s,
+                              double stable_start, const InversionOptions& options,
+                              const FirstIterate& first_iterate,
+                              double second_derivatives_until_s) {
+  return solve_window(d, start_s, preview_s, stable_start, options, first_iterate,
+                      second_derivatives_until_s, nullptr);
 }
 
 void check_preview_options(const PreviewOptions& o) {
@@ -95,11 +128,83 @@ WindowRange window_range(const SaddleDynamics& d, const PreviewOptions& o) {
   return {static_cast<long>(from), static_cast<long>(to)};
 }
 
-// The nodes of `s` up to the first at or after `until` (at least two): what the blend needs.
+// theta and theta' of `from` at the nodes `grid`: its node values where a node is one of its
+// nodes, linear between its nodes elsewhere, its end values past its ends.
+void values_at(const BoundedSolution& from, const std::vector<double>& grid,
+               std::span<double> theta, std::span<double> theta_dot) {
+  const std::vector<double>& t = from.grid.t;
+  std::size_t j = 0;  // both grids ascend: one walk through `from`
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    while (j < t.size() && t[j] < grid[i]) ++j;
+    if (j < t.size() && t[j] == grid[i]) {
+      theta[i] = from.theta[j];
+      theta_dot[i] = from.theta_dot[j];
+    } else if (j == 0 || j == t.size()) {
+      const std::size_t end = j == 0 ? 0 : t.size() - 1;
+      theta[i] = from.theta[end];
+      theta_dot[i] = from.theta_dot[end];
+    } else {
+      const double u = (grid[i] - t[j - 1]) / (t[j] - t[j - 1]);
+      theta[i] = (1.0 - u) * from.theta[j - 1] + u * from.theta[j];
+      theta_dot[i] = (1.0 - u) * from.theta_dot[j - 1] + u * from.theta_dot[j];
+    }
+  }
+}
+
+// The first iterate of each window from the windows before it. Where no breakpoint enters or
+// leaves, consecutive windows have the same nodes relative to their starts, and the solution at
+// a relative node changes smoothly from one window to the next: extrapolated from the last three
+// windows, quadratic in k, it is much nearer the window's solution than the last window at the
+// same times, whose end is held on the stable manifold where the new window's is free.
+// Elsewhere, the last window at the same times (values_at).
+class WindowPredictor {
+ public:
+  void keep(BoundedSolution window) {
+    if (kept_.size() == kKept) kept_.pop_back();
+    kept_.push_front(std::move(window));
+  }
+  void operator()(const InversionGrid& grid, std::span<double> theta,
+                  std::span<double> theta_dot) const {
+    if (kept_.empty()) return;
+    const auto same_nodes = [&grid](const BoundedSolution& w) {
+      return w.grid.t.size() == grid.t.size() && w.grid.knot_index == grid.knot_index;
+    };
+    if (kept_.size() < kKept || !std::all_of(kept_.begin(), kept_.end(), same_nodes)) {
+      values_at(kept_.front(), grid.t, theta, theta_dot);
+      return;
+    }
+    const BoundedSolution &a = kept_[0], &b = kept_[1], &c = kept_[2];
+    for (std::size_t j = 0; j < grid.t.size(); ++j) {
+      theta[j] = 3.0 * (a.theta[j] - b.theta[j]) + c.theta[j];
+      theta_dot[j] = 3.0 * (a.theta_dot[j] - b.theta_dot[j]) + c.theta_dot[j];
+    }
+  }
+
+ private:
+  static constexpr std::size_t kKept = 3;
+  std::deque<BoundedSolution> kept_;  // the latest first
+};
+
+// One grid for all windows, from the first one's start to the last one's end, with the
+// breakpoints as knots: where the windows start on its nodes (an interval that is a whole number
+// of grid steps, breakpoints on the same lattice) each window's grid is a slice of it, and the
+// command's path is computed once per node instead of once per window that holds the node. None
+// where it would have more than kMaxSharedNodes nodes (about 80 bytes each: at 0.01 s, 1e4 s of
+// windows).
+constexpr double kMaxSharedNodes = 1e6;
+
+std::optional<SharedGridPoints> shared_grid(const SaddleDynamics& d, const PreviewOptions& o,
+                                            const WindowRange& range) {
+  const double start = static_cast<double>(range.first) * o.interval_s;
+  const double end = static_cast<double>(range.last) * o.interval_s + o.preview_s;
+  if (!((end - start) / o.inversion.step_s <= kMaxSharedNodes)) return std::nullopt;
+  return std::optional<SharedGridPoints>(
+      std::in_place, d, make_inversion_grid(start, end, d.breakpoints(), o.inversion.step_s));
+}
+
+// The nodes of `s` up to the first at or after `until` (nodes_until): what the blend needs.
 BoundedSolution first_part(BoundedSolution s, double until) {
-  std::size_t keep = 1;
-  while (keep + 1 < s.grid.t.size() && s.grid.t[keep] < until) ++keep;
-  const std::size_t n = keep + 1;
+  const std::size_t n = nodes_until(s.grid.t, until);
   std::erase_if(s.grid.knot_index, [n](std::size_t i) { return i >= n; });
   s.grid.knot_index.push_back(n - 1);
   for (std::vector<double>* v :
@@ -157,6 +262,8 @@ PreviewPitchReference::PreviewPitchReference(const SaddleDynamics& d, const Prev
   if (range.last < range.first) return;  // no manoeuvre: trim throughout
   first_ = range.first;
   windows_.reserve(static_cast<std::size_t>(range.last - range.first + 1));
+  WindowPredictor predictor;  // the windows before, whole
+  std::optional<SharedGridPoints> shared = shared_grid(d, options_, range);
   for (long k = first_; k <= range.last; ++k) {
     const double t = start_s(k);
     double stable = 0.0;
@@ -164,9 +271,13 @@ PreviewPitchReference::PreviewPitchReference(const SaddleDynamics& d, const Prev
       const PitchReferencePoint p = window_at(k - 1, t);
       stable = saddle_modes(d, p.theta, p.theta_dot).stable;
     }
-    BoundedSolution w = invert_window(d, t, options_.preview_s, stable, options_.inversion);
+    const double kept_until = start_s(k + blended_windows(blend_));
+    BoundedSolution w = solve_window(d, t, options_.preview_s, stable, options_.inversion,
+                                     std::cref(predictor), kept_until, shared ? &*shared : nullptr);
     max_iterations_ = std::max(max_iterations_, static_cast<int>(w.history.size()));
-    windows_.emplace_back(first_part(std::move(w), start_s(k + blended_windows(blend_))));
+    total_iterations_ += static_cast<long>(w.history.size());
+    windows_.emplace_back(first_part(w, kept_until));
+    predictor.keep(std::move(w));
   }
 }
 
@@ -241,7 +352,8 @@ nlohmann::json PreviewPitchReference::describe() const {
           {"blend", to_string(blend_)},
           {"blended_windows", blended_windows(blend_)},
           {"first_window_s", start_s(first_)},
-          {"max_picard_iterations", max_iterations_}};
+          {"max_picard_iterations", max_iterations_},
+          {"picard_iterations", total_iterations_}};
 }
 
 }  // namespace ctol

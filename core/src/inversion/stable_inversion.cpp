@@ -132,10 +132,10 @@ class PointwiseEvaluation final : public SaddleDynamics::PointEvaluation {
  public:
   PointwiseEvaluation(const SaddleDynamics& dynamics, std::vector<double> t, std::vector<int> side)
       : PointEvaluation(t.size()), dynamics_(dynamics), t_(std::move(t)), side_(std::move(side)) {}
-  void evaluate(std::span<const double> theta, std::span<const double> theta_dot,
-                std::span<double> out) override {
-    for (std::size_t i = 0; i < t_.size(); ++i)
-      out[i] = dynamics_(theta[i], theta_dot[i], t_[i], side_[i]);
+  void evaluate_range(std::size_t first, std::span<const double> theta,
+                      std::span<const double> theta_dot, std::span<double> out) override {
+    for (std::size_t j = 0; j < theta.size(); ++j)
+      out[j] = dynamics_(theta[j], theta_dot[j], t_[first + j], side_[first + j]);
   }
 
  private:
@@ -169,25 +169,26 @@ class PrintedQuadraticEvaluation final : public SaddleDynamics::PointEvaluation 
     }
   }
 
-  void evaluate(std::span<const double> theta, std::span<const double> theta_dot,
-                std::span<double> out) override {
+  void evaluate_range(std::size_t first, std::span<const double> theta,
+                      std::span<const double> theta_dot, std::span<double> out) override {
     const ScaledModel& model = dynamics_.model();
-    for (std::size_t i = 0; i < t_.size(); ++i) {
+    for (std::size_t j = 0; j < theta.size(); ++j) {
+      const std::size_t i = first + j;
       const Point& point = points_[i];
       if (point.valid) {
         FlightPath path = point.path;
-        path.alpha = theta[i] - path.gamma;
-        path.sin_theta = std::sin(theta[i]);
-        path.cos_theta = std::cos(theta[i]);
+        path.alpha = theta[j] - path.gamma;
+        path.sin_theta = std::sin(theta[j]);
+        path.cos_theta = std::cos(theta[j]);
         set_angle_of_attack_terms(path);
         try {
-          out[i] = transform_controls(model, path, theta_dot[i], point.demand).u_m;
+          out[j] = transform_controls(model, path, theta_dot[j], point.demand).u_m;
           continue;
         } catch (const TransformError&) {
         }
       }
       // The full evaluation throws the InversionError with the state and the reason.
-      out[i] = dynamics_(theta[i], theta_dot[i], t_[i], side_[i]);
+      out[j] = dynamics_(theta[j], theta_dot[j], t_[i], side_[i]);
     }
   }
 
@@ -246,28 +247,30 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
     }
   }
 
-  void evaluate(std::span<const double> theta, std::span<const double> theta_dot,
-                std::span<double> out) override {
+  void evaluate_range(std::size_t first, std::span<const double> theta,
+                      std::span<const double> theta_dot, std::span<double> out) override {
     const bool derived = !dynamics_.model().slips.any();
-    for (std::size_t begin = 0; begin < size(); begin += Block::size) {
-      const std::size_t end = std::min(size(), begin + Block::size);
+    const std::size_t stop = first + theta.size();  // the caller's arrays hold point i at i - first
+    for (std::size_t begin = first; begin < stop; begin += Block::size) {
+      const std::size_t end = std::min(stop, begin + Block::size);
       for (std::size_t i = begin; i < end; ++i) {  // the calls, in a loop of their own
-        const double pitch = theta[i];             // one load: the stores below might alias theta
+        const double pitch = theta[i - first];     // one load: the stores below might alias theta
         block_.sine[i - begin] = std::sin(pitch);
         block_.cosine[i - begin] = std::cos(pitch);
       }
       angle_of_attack_terms(begin, end);
       const bool solvable = quadratic(begin, end);
       if (derived) {
-        controls<true>(begin, end, theta, theta_dot, out);
+        controls<true>(begin, end, first, theta, theta_dot, out);
       } else {
-        controls<false>(begin, end, theta, theta_dot, out);
+        controls<false>(begin, end, first, theta, theta_dot, out);
       }
       if (!solvable) {
         // A point where the transform has no solution: the full evaluation throws the
         // InversionError with the state and the reason.
         for (std::size_t i = begin; i < end; ++i) {
-          if (!block_.solvable(i - begin)) out[i] = full_evaluation(i, theta, theta_dot);
+          if (!block_.solvable(i - begin))
+            out[i - first] = full_evaluation(i, theta[i - first], theta_dot[i - first]);
         }
       }
     }
@@ -327,44 +330,48 @@ class CommandPathEvaluation final : public SaddleDynamics::PointEvaluation {
     for (; j < n; ++j) root[j] = value[j] >= 0.0 ? std::sqrt(value[j]) : std::nan("");
   }
 
-  // u_m at the points [begin, end) from block_ (meaningless where the point is not solvable);
-  // Derived: the model without slips.
+  // u_m at the points [begin, end) from block_ (meaningless where the point is not solvable),
+  // into out[i - first] from theta[i - first], theta_dot[i - first]; Derived: the model without
+  // slips.
   // The model's constants and the arrays are read into locals once: the stores to `out` could
   // otherwise alias them and make the compiler load them again at every point.
   template <bool Derived>
-  void controls(std::size_t begin, std::size_t end, std::span<const double> theta,
-                std::span<const double> theta_dot, std::span<double> out) const {
+  void controls(std::size_t begin, std::size_t end, std::size_t first,
+                std::span<const double> theta_of, std::span<const double> theta_dot_of,
+                std::span<double> out_of) const {
     const ScaledModel& m = dynamics_.model();
     const double a_l = m.a_l, c = m.c, K2_over_m = m.K2_over_m, eps = m.eps;
     const double one_minus_K1 = 1.0 - m.K1, one_plus_K1 = 1.0 + m.K1;
     const bool k2_13 = m.slips.k2_13, thrust_13 = m.slips.thrust_13;
     const double *gamma = gamma_.data(), *v = v_.data(), *C = C_.data();
     const double *normal = normal_.data(), *lift_gamma = lift_gamma_.data();
+    const double* theta = theta_of.data();
+    const double* theta_dot = theta_dot_of.data();
+    double* out = out_of.data();
     const Block& b = block_;
     for (std::size_t i = begin; i < end; ++i) {
-      const std::size_t j = i - begin;
-      const double alpha = theta[i] - gamma[i];
+      const std::size_t j = i - begin, caller = i - first;
+      const double alpha = theta[caller] - gamma[i];
       const double sin_alpha = b.sine[j];
       // physical_thrust_root, lift_without_controls and transform_controls
       const double u_x = 2.0 * C[i] / b.denominator[j];
-      const double rate = Derived || !k2_13 ? theta_dot[i] : 0.0;
+      const double rate = Derived || !k2_13 ? theta_dot[caller] : 0.0;
       const double lift =
           a_l * v[i] * v[i] * (1.0 + c * alpha) - lift_gamma[i] - K2_over_m * v[i] * rate;
       if constexpr (Derived) {
-        out[i] = (normal[i] - lift - one_minus_K1 * u_x * sin_alpha) / eps;
+        out[caller] = (normal[i] - lift - one_minus_K1 * u_x * sin_alpha) / eps;
       } else {
         const double thrust_term =
             thrust_13 ? one_plus_K1 * u_x * sin_alpha : -(one_minus_K1 * u_x * sin_alpha);
-        out[i] = (normal[i] - lift + thrust_term) / eps;
+        out[caller] = (normal[i] - lift + thrust_term) / eps;
       }
     }
   }
 
   // Where the transform has no solution: the full evaluation throws the InversionError with the
   // state and the reason.
-  [[gnu::noinline]] double full_evaluation(std::size_t i, std::span<const double> theta,
-                                           std::span<const double> theta_dot) const {
-    return dynamics_(theta[i], theta_dot[i], t_[i], side_[i]);
+  [[gnu::noinline]] double full_evaluation(std::size_t i, double theta, double theta_dot) const {
+    return dynamics_(theta, theta_dot, t_[i], side_[i]);
   }
 
   // flight_path_of without alpha (it changes with the iterate).
@@ -486,18 +493,94 @@ InversionGrid inversion_grid_for(const SaddleDynamics& d, double step_s,
   return make_inversion_grid(first - horizon.before_s, last + horizon.after_s, breakpoints, step_s);
 }
 
-GridSecondDerivatives::GridSecondDerivatives(const SaddleDynamics& d, const InversionGrid& grid) {
-  std::vector<double> nodes = take_scratch<double>(grid.t.size());
-  nodes.assign(grid.t.begin(), grid.t.end());
-  std::vector<int> right = take_scratch<int>(grid.t.size());
-  right.assign(grid.t.size(), +1);
-  nodes_ = d.at_points(std::move(nodes), std::move(right));
+namespace {
+
+// The interior knots of `grid` (every knot but its ends).
+std::vector<std::size_t> interior_knots(const InversionGrid& grid) {
+  std::vector<std::size_t> knots;
+  for (std::size_t k = 1; k + 1 < grid.knot_index.size(); ++k) knots.push_back(grid.knot_index[k]);
+  return knots;
+}
+
+// F prepared at the nodes [0, count) of `grid` from the right, and at `knots` from the left.
+std::unique_ptr<SaddleDynamics::PointEvaluation> right_points(const SaddleDynamics& d,
+                                                              const InversionGrid& grid,
+                                                              std::size_t count) {
+  std::vector<double> nodes = take_scratch<double>(count);
+  nodes.assign(grid.t.begin(), grid.t.begin() + static_cast<std::ptrdiff_t>(count));
+  std::vector<int> right = take_scratch<int>(count);
+  right.assign(count, +1);
+  return d.at_points(std::move(nodes), std::move(right));
+}
+
+std::unique_ptr<SaddleDynamics::PointEvaluation> left_points(
+    const SaddleDynamics& d, const InversionGrid& grid, const std::vector<std::size_t>& knots) {
   std::vector<double> t;
-  for (std::size_t k = 1; k + 1 < grid.knot_index.size(); ++k) {
-    knots_.push_back(grid.knot_index[k]);
-    t.push_back(grid.t[grid.knot_index[k]]);
+  for (const std::size_t k : knots) t.push_back(grid.t[k]);
+  return d.at_points(std::move(t), std::vector<int>(knots.size(), -1));
+}
+
+}  // namespace
+
+SharedGridPoints::SharedGridPoints(const SaddleDynamics& d, InversionGrid grid)
+    : grid_(std::move(grid)), knots_(interior_knots(grid_)) {
+  right_ = right_points(d, grid_, grid_.t.size());
+  left_of_knots_ = left_points(d, grid_, knots_);
+}
+
+std::optional<std::size_t> SharedGridPoints::match(InversionGrid& window) const {
+  const std::vector<double>& g = grid_.t;
+  const std::vector<double>& w = window.t;
+  const std::size_t n = w.size();
+  if (n < 2 || g.size() < n) return std::nullopt;
+  const double tolerance = 1e-9 * (w.back() - w.front()) / static_cast<double>(n - 1);
+  const auto start = std::lower_bound(g.begin(), g.end(), w.front() - tolerance);
+  const std::size_t offset = static_cast<std::size_t>(start - g.begin());
+  if (offset + n > g.size()) return std::nullopt;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(std::abs(g[offset + i] - w[i]) <= tolerance)) return std::nullopt;
   }
-  left_of_knots_ = d.at_points(std::move(t), std::vector<int>(knots_.size(), -1));
+  // The same interior knots: the window's, and the grid's strictly inside the slice.
+  const std::vector<std::size_t> inside = interior_knots(window);
+  const auto from = std::upper_bound(knots_.begin(), knots_.end(), offset);
+  const auto to = std::lower_bound(knots_.begin(), knots_.end(), offset + n - 1);
+  if (static_cast<std::size_t>(to - from) != inside.size()) return std::nullopt;
+  for (std::size_t k = 0; k < inside.size(); ++k) {
+    if (from[static_cast<std::ptrdiff_t>(k)] != offset + inside[k]) return std::nullopt;
+  }
+  std::copy(g.begin() + static_cast<std::ptrdiff_t>(offset),
+            g.begin() + static_cast<std::ptrdiff_t>(offset + n), window.t.begin());
+  return offset;
+}
+
+GridSecondDerivatives::GridSecondDerivatives(const SaddleDynamics& d, const InversionGrid& grid,
+                                             std::size_t count)
+    : count_(std::min(count, grid.t.size())) {
+  set_knots(grid);
+  own_nodes_ = right_points(d, grid, count_);
+  own_left_of_knots_ = left_points(d, grid, knots_);
+  nodes_ = own_nodes_.get();
+  left_of_knots_ = own_left_of_knots_.get();
+}
+
+GridSecondDerivatives::GridSecondDerivatives(SharedGridPoints& shared, std::size_t offset,
+                                             const InversionGrid& grid, std::size_t count)
+    : nodes_(shared.right_.get()),
+      left_of_knots_(shared.left_of_knots_.get()),
+      count_(std::min(count, grid.t.size())),
+      node_offset_(offset) {
+  set_knots(grid);
+  if (!knots_.empty()) {  // consecutive among the shared ones (SharedGridPoints::match)
+    knot_offset_ = static_cast<std::size_t>(
+        std::lower_bound(shared.knots_.begin(), shared.knots_.end(), offset + knots_.front()) -
+        shared.knots_.begin());
+  }
+}
+
+void GridSecondDerivatives::set_knots(const InversionGrid& grid) {
+  for (const std::size_t k : interior_knots(grid)) {
+    if (k < count_) knots_.push_back(k);
+  }
   knot_theta_.resize(knots_.size());
   knot_theta_dot_.resize(knots_.size());
   knot_values_.resize(knots_.size());
@@ -505,12 +588,14 @@ GridSecondDerivatives::GridSecondDerivatives(const SaddleDynamics& d, const Inve
 
 void GridSecondDerivatives::evaluate(BoundedSolution& s) {
   s.theta_ddot_right.resize(s.theta.size());
-  nodes_->evaluate(s.theta, s.theta_dot, s.theta_ddot_right);
+  nodes_->evaluate_range(node_offset_, std::span(s.theta).first(count_),
+                         std::span(s.theta_dot).first(count_),
+                         std::span(s.theta_ddot_right).first(count_));
   for (std::size_t k = 0; k < knots_.size(); ++k) {
     knot_theta_[k] = s.theta[knots_[k]];
     knot_theta_dot_[k] = s.theta_dot[knots_[k]];
   }
-  left_of_knots_->evaluate(knot_theta_, knot_theta_dot_, knot_values_);
+  left_of_knots_->evaluate_range(knot_offset_, knot_theta_, knot_theta_dot_, knot_values_);
 }
 
 void GridSecondDerivatives::fill(BoundedSolution& s) {

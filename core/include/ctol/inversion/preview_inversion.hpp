@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,10 +32,18 @@ SaddleModes saddle_modes(const SaddleDynamics& dynamics, double theta, double th
 // `stable_start` and whose unstable mode at the end is zero: the end lies on the stable
 // manifold of the trim, linearised, which is where the noncausal solution is as t -> +inf.
 // F is evaluated only inside the window. Picard as invert_picard (options.step_s,
-// tolerance_rad, max_iterations, stencil_points, compute_residual); InversionError when it
-// fails, InputError for a window that is not positive.
-BoundedSolution invert_window(const SaddleDynamics& dynamics, double start_s, double preview_s,
-                              double stable_start, const InversionOptions& options = {});
+// tolerance_rad, max_iterations, stencil_points, compute_residual), from trim or, when given,
+// from what `first_iterate` sets. theta'' on the nodes up to the first at or after
+// `second_derivatives_until_s` only (nodes_until), its arrays that long, when that is fewer
+// than all. InversionError when it fails, InputError for a window that is not positive.
+BoundedSolution invert_window(
+    const SaddleDynamics& dynamics, double start_s, double preview_s, double stable_start,
+    const InversionOptions& options = {}, const FirstIterate& first_iterate = {},
+    double second_derivatives_until_s = std::numeric_limits<double>::infinity());
+
+// How many of the increasing `nodes` there are up to the first at or after `until` (at least
+// two, at most all).
+std::size_t nodes_until(const std::vector<double>& nodes, double until);
 
 // How theta* blends the windows (PreviewPitchReference): the two latest, or the six latest with
 // B-spline weights; automatic: six where Tp >= kMinWindowsForSmoothBlend intervals, else two.
@@ -79,13 +88,19 @@ PreviewBlend preview_blend_from_string(std::string_view text);
 // smoothstep of u; with six, sum_i N_i(u) W_k-5+i, N_i the uniform quintic B-spline basis. Either
 // way theta* is C2 between the command's breakpoints (C4 in the weights with six) and uses at t
 // only the command up to t_k + Tp <= t + Tp. W_k starts with the stable mode of W_k-1 at t_k
-// (the two-window blend there). The first window is the last one that still sees level flight
-// only (trim before it); windows stop once the manoeuvre has ended and the stable mode has
-// decayed by the truncation tolerance (choose_horizon), trim after. All windows are computed in
-// the constructor and only their first 2 or 6 intervals kept, so at() is two or six quintic
-// Hermite evaluations. Deterministic: a pure function of the dynamics and options.
-// The constructor refuses options out of range, and more windows than kMaxPreviewWindows, before
-// it computes any (preview_window_count).
+// (the two-window blend there), and its Picard iteration from the windows before it: node by
+// node relative to the window's start, 3 W_k-1 - 3 W_k-2 + W_k-3 where their nodes match it (no
+// breakpoint entering or leaving), else W_k-1 at the same times. On the NOE most windows then
+// stop after one pass, at the same tolerance (from trim they take four to six). A window whose
+// grid is a slice of one grid for all windows, to within 1e-9 of a step (an interval of whole
+// grid steps, breakpoints on the same lattice), takes the slice's nodes and F's terms that depend
+// on t alone from it, computed once per node. The first window is the last one that still sees
+// level flight only (trim before it); windows stop once the manoeuvre has ended and the stable
+// mode has decayed by the truncation tolerance (choose_horizon), trim after. All windows are
+// computed in the constructor and only their first 2 or 6 intervals kept, so at() is two or six
+// quintic Hermite evaluations. Deterministic: a pure function of the dynamics and options. The
+// constructor refuses options out of range, and more windows than kMaxPreviewWindows, before it
+// computes any (preview_window_count).
 class PreviewPitchReference final : public PitchReference {
  public:
   PreviewPitchReference(const SaddleDynamics& dynamics, const PreviewOptions& options);
@@ -96,7 +111,8 @@ class PreviewPitchReference final : public PitchReference {
   PreviewBlend blend() const { return blend_; }
   std::size_t windows() const { return windows_.size(); }
   double first_window_s() const { return start_s(first_); }
-  int max_iterations() const { return max_iterations_; }  // of the windows' Picard iterations
+  int max_iterations() const { return max_iterations_; }       // of the windows' Picard iterations
+  long total_iterations() const { return total_iterations_; }  // the windows' passes in all
 
  private:
   double start_s(long k) const { return static_cast<double>(k) * options_.interval_s; }
@@ -112,6 +128,7 @@ class PreviewPitchReference final : public PitchReference {
   long first_ = 0;  // index k of windows_[0]
   std::vector<BoundedPitchReference> windows_;
   int max_iterations_ = 0;
+  long total_iterations_ = 0;
 };
 
 // The options checked: ParameterError naming "preview_s" unless it is in [kMinPreviewS,

@@ -40,9 +40,17 @@ class SaddleDynamics {
   class PointEvaluation {
    public:
     virtual ~PointEvaluation() = default;
-    // theta, theta_dot and out have one entry per point.
-    virtual void evaluate(std::span<const double> theta, std::span<const double> theta_dot,
-                          std::span<double> out) = 0;
+    // The points first, ..., first + theta.size() - 1 (theta, theta_dot and out as long, at most
+    // size() - first): out[j] = F(theta[j], theta_dot[j], t_first+j, side_first+j). A window
+    // that is part of a grid evaluates its own points of the grid's prepared ones.
+    virtual void evaluate_range(std::size_t first, std::span<const double> theta,
+                                std::span<const double> theta_dot, std::span<double> out) = 0;
+    // Every point: theta, theta_dot and out have one entry per point, or more (the rest unread
+    // and untouched).
+    void evaluate(std::span<const double> theta, std::span<const double> theta_dot,
+                  std::span<double> out) {
+      evaluate_range(0, theta.first(size_), theta_dot.first(size_), out.first(size_));
+    }
     // The same, sizing out.
     void operator()(const std::vector<double>& theta, const std::vector<double>& theta_dot,
                     std::vector<double>& out);
@@ -157,6 +165,13 @@ struct BoundedSolution {
   double trim_theta = 0.0;
   std::string method;
 };
+
+// The first iterate of a Picard iteration on a grid, for a problem near one already solved (a
+// preview's windows, preview_inversion.hpp): sets theta and theta' at the grid's nodes (spans as
+// long as the grid, holding trim when it is called), so that the iteration only corrects them.
+// Empty: the iteration starts from trim.
+using FirstIterate = std::function<void(const InversionGrid& grid, std::span<double> theta,
+                                        std::span<double> theta_dot)>;
 
 // Sets theta_ddot_left/right of `solution` from F at its grid values (one-sided at breakpoints).
 void fill_second_derivatives(const SaddleDynamics& dynamics, BoundedSolution& solution);
